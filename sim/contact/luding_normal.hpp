@@ -1,0 +1,91 @@
+#pragma once
+// Linear hysteretic, adhesive, elasto-plastic normal force (Luding 2008; paper eq. (1)-(2)).
+//
+//   f = k1*delta               virgin loading            (delta >= delta_max, below delta_max*)
+//   f = k2*(delta - delta_0)   un/reloading              delta_0 = (1 - k1/k2)*delta_max
+//   f = -kc*delta              adhesive limit            (delta_max moves with the contact)
+//   k2(delta_max) = k1 + (k2hat - k1)*delta_max/delta_max*, and k2hat once delta_max >= delta_max*,
+//   delta_max* = k2hat/(k2hat - k1) * phi_f * 2*a12,  a12 = a1*a2/(a1 + a2).
+// delta_max is capped at delta_max*: beyond it the force follows the limit branch of slope k2hat
+// through (delta_max*, k1*delta_max*), as MercuryDPM, YADE and LIGGGHTS do. k1 = k2hat or
+// phi_f = 0 make the law the linear spring k2hat*delta exactly.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim/contact/contact_params.hpp"
+
+namespace mm::sim {
+
+// The part of the law that depends on the pair (through a12), computed once per pair or contact.
+struct LudingPairLaw {
+  double k1 = 0, k2hat = 0, kc = 0;
+  double delta_max_star = 0;   // overlap beyond which k2 = k2hat (infinite when purely elastic)
+  double slope = 0;            // (k2hat - k1)/delta_max*, dk2/d(delta_max) in the interpolated regime
+  bool elastic = true;         // k1 = k2hat or phi_f = 0: linear spring k2hat, no plastic state
+  AdhesiveUpdate update = AdhesiveUpdate::consistent_k2;
+
+  LudingPairLaw() = default;
+  LudingPairLaw(const ContactParams& p, double a12)
+      : k1(p.k1()), k2hat(p.k2hat()), kc(p.kc()), update(p.adhesive_update) {
+    elastic = !(k1 < k2hat) || !(p.phi_f > 0.0);
+    if (elastic) {
+      delta_max_star = std::numeric_limits<double>::infinity();
+      slope = 0.0;
+    } else {
+      delta_max_star = k2hat / (k2hat - k1) * p.phi_f * 2.0 * a12;
+      slope = (k2hat - k1) / delta_max_star;
+    }
+  }
+
+  // Un/reloading stiffness for a given history, eq. (2).
+  double k2(double delta_max) const {
+    if (elastic || delta_max >= delta_max_star) return k2hat;
+    return k1 + slope * delta_max;
+  }
+  // Overlap of zero force on the un/reloading line: the plastic deformation.
+  double delta_0(double delta_max) const {
+    if (elastic) return 0.0;
+    return (1.0 - k1 / k2(delta_max)) * delta_max;
+  }
+  // Overlap at which unloading from delta_max meets the adhesive branch -kc*delta.
+  double delta_min(double delta_max) const {
+    const double k2v = k2(delta_max);
+    return k2v * delta_0(delta_max) / (k2v + kc);
+  }
+
+  // History that puts the point (delta, -kc*delta) on the un/reloading line.
+  double delta_max_on_adhesive_branch(double delta, double k2_before) const {
+    if (update == AdhesiveUpdate::current_k2)
+      return std::min(delta_max_star, (k2_before + kc) / (k2_before - k1) * delta);
+    // With k2 = k2hat the line through (delta, -kc delta) is linear in delta_max.
+    const double linear = (k2hat + kc) / (k2hat - k1) * delta;
+    if (linear >= delta_max_star) return delta_max_star;
+    // Interpolated regime: slope*dm^2 - slope*delta*dm - (k1 + kc)*delta = 0, positive root.
+    const double half = 0.5 * delta;
+    return half + std::sqrt(half * half + (k1 + kc) * delta / slope);
+  }
+
+  // Hysteretic force (no viscous part) at overlap delta > 0; updates the contact's delta_max.
+  double force(double delta, double& delta_max) const {
+    if (elastic) return k2hat * delta;
+    if (delta > delta_max) delta_max = std::min(delta, delta_max_star);
+    const double k2v = k2(delta_max);
+    const double f = k2v * delta - (k2v - k1) * delta_max;  // = k2 (delta - delta_0)
+    const double f_adhesive = -kc * delta;
+    if (f < f_adhesive) {
+      delta_max = delta_max_on_adhesive_branch(delta, k2v);
+      return f_adhesive;
+    }
+    return f;
+  }
+
+  // Elastic energy recoverable along the current un/reloading line (zero at delta_0).
+  double elastic_energy(double delta, double delta_max) const {
+    const double d = delta - delta_0(delta_max);
+    return 0.5 * k2(delta_max) * d * d;
+  }
+};
+
+}  // namespace mm::sim

@@ -1,0 +1,113 @@
+#include "sim/scene/toml_table.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace mm::sim {
+
+TomlTable::TomlTable(const toml::value& table, std::string where)
+    : table_(table), where_(std::move(where)) {
+  if (!table_.is_table())
+    throw SceneError(toml::format_error(fmt::format("{} must be a table", where_), table_,
+                                        "expected a table here"));
+}
+
+bool TomlTable::has(const std::string& key) const { return table_.contains(key); }
+
+const toml::value& TomlTable::value(const std::string& key) {
+  if (!has(key)) fail(key, fmt::format("missing key `{}` in {}", key, where_));
+  read_.insert(key);
+  return table_.at(key);
+}
+
+void TomlTable::fail(const std::string& key, const std::string& message) const {
+  if (has(key)) throw SceneError(toml::format_error(message, table_.at(key), "this key"));
+  throw SceneError(toml::format_error(message, table_, "in this table"));
+}
+
+double TomlTable::number(const std::string& key, std::optional<double> fallback) {
+  if (!has(key)) {
+    if (fallback) return *fallback;
+    fail(key, fmt::format("missing key `{}` in {}", key, where_));
+  }
+  const toml::value& v = value(key);
+  double x = 0.0;
+  if (v.is_floating()) x = v.as_floating();
+  else if (v.is_integer()) x = static_cast<double>(v.as_integer());
+  else fail(key, fmt::format("`{}` in {} must be a number", key, where_));
+  if (!std::isfinite(x)) fail(key, fmt::format("`{}` in {} must be finite", key, where_));
+  return x;
+}
+
+double TomlTable::number_in(const std::string& key, double lo, double hi,
+                            std::optional<double> fallback, bool lo_open, bool hi_open) {
+  const double x = number(key, fallback);
+  const bool below = lo_open ? !(x > lo) : !(x >= lo);
+  const bool above = hi_open ? !(x < hi) : !(x <= hi);
+  if (below || above)
+    fail(key, fmt::format("`{}` = {} in {} is out of range: accepted {}{}, {}{}", key, x, where_,
+                          lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]"));
+  return x;
+}
+
+long long TomlTable::integer_in(const std::string& key, long long lo, long long hi,
+                                std::optional<long long> fallback) {
+  if (!has(key)) {
+    if (fallback) return *fallback;
+    fail(key, fmt::format("missing key `{}` in {}", key, where_));
+  }
+  const toml::value& v = value(key);
+  if (!v.is_integer()) fail(key, fmt::format("`{}` in {} must be an integer", key, where_));
+  const long long x = v.as_integer();
+  if (x < lo || x > hi)
+    fail(key, fmt::format("`{}` = {} in {} is out of range: accepted [{}, {}]", key, x, where_, lo, hi));
+  return x;
+}
+
+std::string TomlTable::text(const std::string& key, std::optional<std::string> fallback) {
+  if (!has(key)) {
+    if (fallback) return *fallback;
+    fail(key, fmt::format("missing key `{}` in {}", key, where_));
+  }
+  const toml::value& v = value(key);
+  if (!v.is_string()) fail(key, fmt::format("`{}` in {} must be a string", key, where_));
+  return v.as_string().str;
+}
+
+std::string TomlTable::choice(const std::string& key, const std::vector<std::string>& allowed,
+                              std::optional<std::string> fallback) {
+  const std::string s = text(key, fallback);
+  for (const auto& a : allowed)
+    if (s == a) return s;
+  fail(key, fmt::format("`{}` = \"{}\" in {} is not one of: {}", key, s, where_,
+                        fmt::join(allowed, ", ")));
+}
+
+bool TomlTable::boolean(const std::string& key, std::optional<bool> fallback) {
+  if (!has(key)) {
+    if (fallback) return *fallback;
+    fail(key, fmt::format("missing key `{}` in {}", key, where_));
+  }
+  const toml::value& v = value(key);
+  if (!v.is_boolean()) fail(key, fmt::format("`{}` in {} must be true or false", key, where_));
+  return v.as_boolean();
+}
+
+void TomlTable::reject_unknown_keys() const {
+  for (const auto& [key, v] : table_.as_table())
+    if (!read_.count(key))
+      throw SceneError(toml::format_error(fmt::format("unknown key `{}` in {}", key, where_), v,
+                                          "not a key of this table"));
+}
+
+toml::value parse_toml_file(const std::string& path) {
+  try {
+    return toml::parse(path);
+  } catch (const toml::syntax_error& e) {
+    throw SceneError(fmt::format("scene file {}: syntax error:\n{}", path, e.what()));
+  } catch (const std::runtime_error& e) {
+    throw SceneError(fmt::format("scene file {}: {}", path, e.what()));
+  }
+}
+
+}  // namespace mm::sim
