@@ -5,6 +5,8 @@
 //   f_t  = -kt*xi - gamma_t*v_t          trial force on particle i
 //   |f_t| > mu_s*F_n  (stick test)  ->   f_t = mu_d*F_n * f_t/|f_t|, and the spring is reset to
 //                                        xi = -(f_t + gamma_t*v_t)/kt  (it carries the sliding force)
+//   A sliding contact stays sliding while |f_t| > mu_d*F_n and sticks again below: with
+//   mu_s > mu_d a steady drive slides steadily (no artificial stick-slip at every step).
 // Objective update: the old elongation is projected onto the new tangent plane and rescaled to
 // its old length (as LAMMPS pair granular `linear_history`), so a rigid rotation of the pair
 // neither creates nor destroys stored tangential energy.
@@ -47,21 +49,25 @@ struct TangentialResult {
   bool sliding;  // the Coulomb limit was active this step
 };
 
-// v_t: tangential relative velocity of i's contact point w.r.t. j's. Updates xi in place.
-inline TangentialResult tangential_force(const TangentialLaw& law, Vec3& xi, const Vec3& n,
-                                         const Vec3& v_t, double dt, double f_n, double delta) {
+// v_t: tangential relative velocity of i's contact point w.r.t. j's. Updates xi and the contact's
+// sliding state in place.
+inline TangentialResult tangential_force(const TangentialLaw& law, Vec3& xi, bool& sliding,
+                                         const Vec3& n, const Vec3& v_t, double dt, double f_n,
+                                         double delta) {
   rotate_into_tangent_plane(xi, n);
   xi += v_t * dt;
   Vec3 f = -law.kt * xi - law.gamma_t * v_t;
   const double limit_normal = law.coulomb_normal_force(f_n, delta);
   const double f2 = f.squaredNorm();
-  const double static_limit = law.mu_s * limit_normal;
-  if (f2 > static_limit * static_limit) {
+  const double limit = (sliding ? law.mu_d : law.mu_s) * limit_normal;
+  if (f2 > limit * limit) {
     const double fmag = std::sqrt(f2);
     f *= law.mu_d * limit_normal / fmag;
     xi = -(f + law.gamma_t * v_t) / law.kt;
+    sliding = true;
     return {f, true};
   }
+  sliding = false;
   return {f, false};
 }
 

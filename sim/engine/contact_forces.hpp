@@ -1,0 +1,44 @@
+#pragma once
+// The force loop: contact forces of every pair in the neighbour list, plus background damping.
+// The contact law's terms are chosen at compile time: a frictionless scene runs a loop with no
+// tangential spring and no torque, an elastic (k1 = k2hat) scene one with no plastic history.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "sim/contact/contact_params.hpp"
+#include "sim/engine/neighbor_list.hpp"
+#include "sim/engine/particles.hpp"
+
+namespace mm::sim {
+
+// One contact as written to trajectories (all quantities for the pair i < j).
+struct ContactRecord {
+  std::uint32_t i, j;
+  double branch[3];       // x_i - x_j, minimum image
+  double force_n[3];      // normal force on i by j
+  double force_t[3];      // tangential force on i by j
+  double overlap, delta_max;
+};
+
+// Sums the force loop gives for free, for the observables.
+struct ForceSums {
+  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();  // sum f_i (x) (x_i - x_j): compressive-positive
+  std::size_t contacts = 0;
+  double elastic_energy = 0.0;
+};
+
+struct ForceLoopOptions {
+  double dt = 0.0;
+  bool full_virial = false;                       // whole tensor (else only its trace, cheaper)
+  std::vector<std::uint32_t>* contact_count = nullptr;  // per-particle contact counts, if wanted
+  std::vector<ContactRecord>* records = nullptr;  // per-contact data, if wanted
+  bool elastic_energy = false;
+};
+
+// Zeroes forces (and torques) and adds contact and background-damping forces.
+ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
+                         const ContactParams& params, const ForceLoopOptions& options);
+
+}  // namespace mm::sim

@@ -1,0 +1,55 @@
+#pragma once
+// Verlet half list (pairs i < j) built from a cell list, with the per-contact history stored beside
+// it: entry k of the list owns delta_max[k] and the tangential spring xi[k]. At a rebuild the
+// history moves to the new list by a merge of the sorted neighbour rows: no hashing, ever.
+//
+// The list stays valid while the box deforms affinely: a pair left out at the rebuild had distance
+// >= a_i + a_j + skin; after an affine scaling s = L/L_ref and non-affine displacements up to d_max
+// each, its distance is >= (a_i + a_j + skin) s - 2 d_max, which must stay >= a_i + a_j.
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/engine/particles.hpp"
+
+namespace mm::sim {
+
+struct PeriodicCube {
+  double length = 1.0;
+  double volume() const { return length * length * length; }
+};
+
+class NeighborList {
+ public:
+  // skin: extra distance beyond contact; with_spring: keep tangential springs in the history.
+  void configure(double skin, bool with_spring) { skin_ = skin; with_spring_ = with_spring; }
+  void build(const Particles& p, const PeriodicCube& box);
+  bool needs_rebuild(const Particles& p, const PeriodicCube& box) const;
+
+  std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
+  std::size_t builds() const { return builds_; }
+  double skin() const { return skin_; }
+
+  // CSR rows: neighbours of i are j[start[i] .. start[i+1]), sorted, all > i.
+  std::vector<std::uint32_t> start, j;
+  // History, one entry per list entry; zero means "not in contact".
+  std::vector<double> delta_max, xi_x, xi_y, xi_z;
+  std::vector<std::uint8_t> sliding;  // Coulomb state of frictional contacts
+
+ private:
+  void collect_candidates(const Particles& p, const PeriodicCube& box);
+  void transfer_history();
+
+  double skin_ = 0.3;
+  bool with_spring_ = true;
+  std::size_t builds_ = 0;
+  double length_at_build_ = 0.0, max_radius_ = 0.0;
+  std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the build, scaled by 1/L
+  // previous list, kept for the history transfer
+  std::vector<std::uint32_t> old_start_, old_j_;
+  std::vector<double> old_delta_max_, old_xi_x_, old_xi_y_, old_xi_z_;
+  std::vector<std::uint8_t> old_sliding_;
+  std::vector<std::uint32_t> cell_head_, cell_next_;
+};
+
+}  // namespace mm::sim

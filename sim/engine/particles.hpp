@@ -1,0 +1,32 @@
+#pragma once
+// Particle state in structure-of-arrays form: the force loop streams through x, y, z, ... with
+// unit stride. Rotation arrays exist only when the scene has friction.
+#include <cstdint>
+#include <vector>
+
+namespace mm::sim {
+
+struct Particles {
+  std::vector<std::int64_t> id;
+  std::vector<double> x, y, z;     // wrapped into [0, L) of the periodic box
+  std::vector<double> vx, vy, vz;  // non-affine velocities (the affine part is the box's)
+  std::vector<double> fx, fy, fz;
+  std::vector<double> wx, wy, wz;  // angular velocity (frictional scenes only)
+  std::vector<double> tx, ty, tz;  // torque (frictional scenes only)
+  std::vector<double> radius, mass, inv_mass, inv_inertia;
+
+  std::size_t size() const { return x.size(); }
+
+  void resize(std::size_t n, bool rotation) {
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &radius, &mass, &inv_mass})
+      v->assign(n, 0.0);
+    for (auto* v : {&wx, &wy, &wz, &tx, &ty, &tz, &inv_inertia}) v->assign(rotation ? n : 0, 0.0);
+    id.resize(n);
+  }
+  bool has_rotation() const { return !wx.empty(); }
+
+  // Mass and inertia of solid spheres of the given density, from the radii already set.
+  void set_solid_spheres(double density);
+};
+
+}  // namespace mm::sim

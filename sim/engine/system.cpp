@@ -1,0 +1,123 @@
+#include "sim/engine/system.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace mm::sim {
+
+System::System(Particles particles, double box_length, const ContactParams& params, double dt,
+               double skin)
+    : p_(std::move(particles)), params_(params), dt_(dt) {
+  box_.length = box_length;
+  const bool rotation = params_.frictional();
+  if (rotation != p_.has_rotation()) {
+    // Frictional scenes need rotation; frictionless ones do not carry it.
+    const std::size_t n = p_.size();
+    for (auto* v : {&p_.wx, &p_.wy, &p_.wz, &p_.tx, &p_.ty, &p_.tz, &p_.inv_inertia})
+      v->assign(rotation ? n : 0, 0.0);
+    if (rotation)
+      for (std::size_t i = 0; i < n; ++i)
+        p_.inv_inertia[i] = 1.0 / (0.4 * p_.mass[i] * p_.radius[i] * p_.radius[i]);
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double a = p_.radius[i];
+    particle_volume_ += 4.0 / 3.0 * std::numbers::pi * a * a * a;
+    // wrap into [0, L)
+    for (auto* c : {&p_.x, &p_.y, &p_.z}) {
+      double& v = (*c)[i];
+      v -= box_.length * std::floor(v / box_.length);
+      if (v >= box_.length) v = 0.0;
+    }
+  }
+  list_.configure(skin, rotation);
+  list_.build(p_, box_);
+  evaluate_forces(true, nullptr);
+}
+
+double System::volume_fraction() const { return particle_volume_ / box_.volume(); }
+
+double System::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  return 0.5 * e;
+}
+
+double System::rotational_energy() const {
+  if (!p_.has_rotation()) return 0.0;
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]) / p_.inv_inertia[i];
+  return 0.5 * e;
+}
+
+void System::deform() {
+  if (strain_rate_ == 0.0) return;
+  const double strain = strain_rate_ * dt_;
+  const double s = std::exp(strain);
+  // Work on the contacts by the affine motion: each branch vector l changes by l*(s-1), so the
+  // springs receive -sum f . l (s - 1), with the virial of the last force evaluation.
+  deformation_work_ -= sums_.virial.trace() * (s - 1.0);
+  box_.length *= s;
+  for (auto* c : {&p_.x, &p_.y, &p_.z})
+    for (double& v : *c) v *= s;
+}
+
+void System::kick() {
+  const double h = 0.5 * dt_;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = h * p_.inv_mass[i];
+    p_.vx[i] += a * p_.fx[i];
+    p_.vy[i] += a * p_.fy[i];
+    p_.vz[i] += a * p_.fz[i];
+  }
+  if (p_.has_rotation())
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = h * p_.inv_inertia[i];
+      p_.wx[i] += a * p_.tx[i];
+      p_.wy[i] += a * p_.ty[i];
+      p_.wz[i] += a * p_.tz[i];
+    }
+}
+
+void System::drift() {
+  const double L = box_.length;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    double* c[3] = {&p_.x[i], &p_.y[i], &p_.z[i]};
+    const double v[3] = {p_.vx[i], p_.vy[i], p_.vz[i]};
+    for (int a = 0; a < 3; ++a) {
+      double& x = *c[a];
+      x += v[a] * dt_;
+      if (x >= L) x -= L;
+      else if (x < 0.0) x += L;
+      if (!(x >= 0.0 && x < L)) x -= L * std::floor(x / L);  // far jumps (and x == L after round-off)
+      if (x >= L) x = 0.0;
+    }
+  }
+}
+
+void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) {
+  if (list_.needs_rebuild(p_, box_)) list_.build(p_, box_);
+  ForceLoopOptions o;
+  o.dt = dt_;
+  o.full_virial = measure;
+  o.contact_count = measure ? &counts_ : nullptr;
+  o.records = records;
+  o.elastic_energy = measure;
+  sums_ = compute_forces(p_, list_, box_, params_, o);
+}
+
+void System::step(bool measure, std::vector<ContactRecord>* records) {
+  deform();
+  kick();
+  drift();
+  evaluate_forces(measure, records);
+  kick();
+  time_ += dt_;
+  ++step_;
+}
+
+}  // namespace mm::sim

@@ -1,0 +1,71 @@
+#pragma once
+// A periodic DEM system: particles, the cube they live in, the neighbour list with the contact
+// history, and the integrator. One step (the order of LAMMPS `fix deform remap x` + `nve/sphere`,
+// taken cyclically so that the state after a step is consistent):
+//   1. affine deformation: L -> L exp(eps_rate dt), positions scaled; velocities are the
+//      non-affine part and stay as they are;
+//   2. half kick v += f/m dt/2 (and omega += tau/I dt/2);   3. drift x += v dt, wrap into the box;
+//   4. forces at x(t+dt) with the half-step velocities (contacts + background damping);
+//   5. half kick.
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/contact/contact_params.hpp"
+#include "sim/engine/contact_forces.hpp"
+#include "sim/engine/neighbor_list.hpp"
+#include "sim/engine/particles.hpp"
+
+namespace mm::sim {
+
+class System {
+ public:
+  System(Particles particles, double box_length, const ContactParams& params, double dt,
+         double skin);
+
+  // Advances one step at the current strain rate; `measure` also gathers the full virial, the
+  // per-particle contact counts and (if records is set) the per-contact data.
+  void step(bool measure = false, std::vector<ContactRecord>* records = nullptr);
+
+  void set_strain_rate(double eps_rate) { strain_rate_ = eps_rate; }  // d ln L / dt, < 0 compresses
+  double strain_rate() const { return strain_rate_; }
+
+  const Particles& particles() const { return p_; }
+  Particles& particles() { return p_; }
+  const PeriodicCube& box() const { return box_; }
+  const ContactParams& params() const { return params_; }
+  const NeighborList& neighbor_list() const { return list_; }
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+
+  // Results of the last force evaluation.
+  const ForceSums& last_sums() const { return sums_; }
+  const std::vector<std::uint32_t>& contact_counts() const { return counts_; }
+  double volume_fraction() const;
+  double kinetic_energy() const;
+  double rotational_energy() const;
+  // Work done on the particles by the box deformation since the start (from the contact virial).
+  double deformation_work() const { return deformation_work_; }
+
+ private:
+  void deform();
+  void kick();
+  void drift();
+  void evaluate_forces(bool measure, std::vector<ContactRecord>* records);
+
+  Particles p_;
+  PeriodicCube box_;
+  ContactParams params_;
+  NeighborList list_;
+  double dt_;
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  double strain_rate_ = 0.0;
+  double particle_volume_ = 0.0;
+  double deformation_work_ = 0.0;
+  ForceSums sums_;
+  std::vector<std::uint32_t> counts_;
+};
+
+}  // namespace mm::sim
