@@ -1,0 +1,369 @@
+#include "coarse/io/h5md_writer.hpp"
+
+#include "coarse/io/h5md_schema.hpp"
+#include "coarse/io/hdf5_handles.hpp"
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+namespace mm::coarse {
+
+using h5::Hid;
+using h5::RowDataset;
+
+namespace {
+
+// An H5MD time-dependent element: a group holding step [frames], time [frames], value [frames,...].
+struct TimeSeries {
+  Hid group;
+  RowDataset step, time, value;
+
+  void create(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
+              std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip,
+              const std::string& file, const std::string& path) {
+    group = h5::create_group(parent, name, file);
+    value = RowDataset::create(group.get(), "value", file_type, mem_type, std::move(row_dims),
+                               chunk_bytes, gzip, file, path + "/value");
+    step = RowDataset::create(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {},
+                              h5md::kSeriesChunkBytes, 0, file, path + "/step");
+    time = RowDataset::create(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
+                              h5md::kSeriesChunkBytes, 0, file, path + "/time");
+  }
+  // value first: a reader takes the shortest of the three as the frame count.
+  void append(std::int64_t s, double t, const void* data) {
+    value.append(data, 1);
+    step.append(&s, 1);
+    time.append(&t, 1);
+  }
+};
+
+const double* flat(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.front().data(); }
+
+}  // namespace
+
+struct H5mdWriter::Impl {
+  std::string path;
+  H5mdWriterOptions opt;
+  Hid file;
+  std::size_t frames = 0;
+
+  // Fixed by the first frame.
+  std::vector<std::int64_t> ids;
+  std::vector<double> radius, mass;
+  bool has_velocity = false, has_angular_velocity = false, has_contacts = false;
+  TimeSeries position, velocity, angular_velocity, box_edges, box_offset, box_tilt;
+
+  // Contacts: per-frame bookkeeping plus flat column arrays.
+  Hid contacts_group;
+  RowDataset c_step, c_time, c_count, c_offset, c_id_i, c_id_j, c_force;
+  bool contact_columns_fixed = false;
+  std::map<std::string, RowDataset> c_optional;  // present optional columns, by name
+  std::int64_t contacts_total = 0;
+
+  // Observables, fixed by the first call.
+  Hid observables_group;
+  std::map<std::string, TimeSeries> observables;
+
+  [[noreturn]] void frame_error(const Snapshot& s, const std::string& what) const {
+    throw std::runtime_error(path + ": frame " + std::to_string(frames) + " (step " +
+                             std::to_string(s.step) +
+                             (s.source.empty() ? "" : ", from " + s.source) + "): " + what);
+  }
+
+  void validate(const Snapshot& s) const;
+  void create_layout(const Snapshot& s);
+  void fix_contact_columns(const Contacts& c);
+  void write_contacts(const Snapshot& s);
+  void write_particles(const Snapshot& s);
+};
+
+H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  h5::QuietErrors quiet;
+  Impl& w = *impl_;
+  w.path = path;
+  w.opt = options;
+  std::error_code ec;
+  if (!options.overwrite && std::filesystem::exists(path, ec))
+    throw std::runtime_error(path + ": file exists; refusing to overwrite it (set overwrite)");
+  // Default (earliest) file format: readable by every HDF5 >= 1.8 and h5py, and no "file open for
+  // write" flag, so a file whose writer was killed after flush() still opens.
+  w.file = Hid(h5::check(H5Fcreate(path.c_str(), options.overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
+                                   H5P_DEFAULT, H5P_DEFAULT),
+                         path, "cannot create HDF5 file"),
+               H5Fclose);
+  Hid h5md = h5::create_group(w.file.get(), "h5md", path);
+  h5::write_attr_ints(h5md.get(), "version", {1, 1}, path);
+  Hid author = h5::create_group(h5md.get(), "author", path);
+  h5::write_attr_string(author.get(), "name", options.author, path);
+  Hid creator = h5::create_group(h5md.get(), "creator", path);
+  h5::write_attr_string(creator.get(), "name", options.creator, path);
+  h5::write_attr_string(creator.get(), "version", options.creator_version, path);
+}
+
+H5mdWriter::H5mdWriter(H5mdWriter&&) noexcept = default;
+H5mdWriter& H5mdWriter::operator=(H5mdWriter&&) noexcept = default;
+
+H5mdWriter::~H5mdWriter() {
+  if (!impl_) return;
+  try {
+    close();
+  } catch (...) {
+    // A destructor cannot report; close() explicitly to see errors.
+  }
+}
+
+void H5mdWriter::Impl::validate(const Snapshot& s) const {
+  const auto& p = s.particles;
+  const std::size_t n = p.size();
+  if (n == 0) frame_error(s, "snapshot has no particles");
+  if (p.id.size() != n) frame_error(s, "id has " + std::to_string(p.id.size()) + " entries for " +
+                                           std::to_string(n) + " positions");
+  if (p.radius.size() != n) frame_error(s, "radius has " + std::to_string(p.radius.size()) +
+                                               " entries for " + std::to_string(n) + " positions");
+  if (p.mass.size() != n) frame_error(s, "mass has " + std::to_string(p.mass.size()) +
+                                             " entries for " + std::to_string(n) + " positions");
+  if (!p.velocity.empty() && p.velocity.size() != n) frame_error(s, "velocity size differs from position size");
+  if (!p.angular_velocity.empty() && p.angular_velocity.size() != n)
+    frame_error(s, "angular_velocity size differs from position size");
+  if (!p.type.empty() && p.type.size() != n) frame_error(s, "type size differs from position size");
+  if (frames > 0) {
+    if (n != ids.size())
+      frame_error(s, "particle count changed from " + std::to_string(ids.size()) + " to " +
+                         std::to_string(n) + " (the schema stores a fixed particle set)");
+    if (p.id != ids) frame_error(s, "particle ids or their order changed since the first frame");
+    if (p.radius != radius) frame_error(s, "radius changed since the first frame (stored once)");
+    if (p.mass != mass) frame_error(s, "mass changed since the first frame (stored once)");
+    if (has_velocity && !p.has_velocity()) frame_error(s, "velocity missing (the first frame had it)");
+    if (has_angular_velocity && !p.has_angular_velocity())
+      frame_error(s, "angular_velocity missing (the first frame had it)");
+    if (!has_contacts && s.contacts && s.contacts->size() > 0 && opt.write_contacts)
+      frame_error(s, "has contacts but the first frame had no contact list (give the first frame "
+                     "an empty Contacts to record contacts)");
+  }
+  if (s.contacts && (has_contacts || frames == 0) && opt.write_contacts) {
+    const Contacts& c = *s.contacts;
+    const std::size_t m = c.size();
+    if (c.id_j.size() != m || c.force.size() != m)
+      frame_error(s, "contacts: id_i, id_j and force must have the same length");
+    auto check_col = [&](const char* name, std::size_t size) {
+      if (size != 0 && size != m)
+        frame_error(s, std::string("contacts: ") + name + " has " + std::to_string(size) +
+                           " entries for " + std::to_string(m) + " contacts");
+      if (m == 0 || !contact_columns_fixed) return;
+      const bool stored = c_optional.count(name) > 0;
+      if (stored && size == 0)
+        frame_error(s, std::string("contacts: column ") + name +
+                           " missing (recorded since the first frame with contacts)");
+      if (!stored && size != 0)
+        frame_error(s, std::string("contacts: column ") + name +
+                           " was absent in the first frame with contacts and cannot be added");
+    };
+    for (const auto& col : h5md::kVec3Columns) check_col(col.name, (c.*col.member).size());
+    for (const auto& col : h5md::kScalarColumns) check_col(col.name, (c.*col.member).size());
+  }
+}
+
+void H5mdWriter::Impl::create_layout(const Snapshot& s) {
+  const auto& p = s.particles;
+  const hsize_t n = p.size();
+  const int gz = opt.gzip_level;
+  const hid_t f = file.get();
+  Hid particles = h5::create_group(f, "particles", path);
+  Hid all = h5::create_group(particles.get(), "all", path);
+  const std::string P = h5md::kParticles;
+
+  Hid box = h5::create_group(all.get(), "box", path);
+  h5::write_attr_int(box.get(), "dimension", 3, path);
+  std::vector<std::string> boundary;
+  for (bool per : s.box.periodic) boundary.push_back(per ? "periodic" : "none");
+  h5::write_attr_strings(box.get(), "boundary", boundary, path);
+  const std::string B = h5md::kBox;
+  box_edges.create(box.get(), "edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
+                   h5md::kSeriesChunkBytes * 3, 0, path, B + "/edges");
+  box_offset.create(box.get(), "offset", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
+                    h5md::kSeriesChunkBytes * 3, 0, path, B + "/offset");
+  box_tilt.create(box.get(), "tilt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
+                  h5md::kSeriesChunkBytes * 3, 0, path, B + "/tilt");
+
+  position.create(all.get(), "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                  h5md::kArrayChunkBytes, gz, path, P + "/position");
+  has_velocity = opt.write_velocity && p.has_velocity();
+  if (has_velocity)
+    velocity.create(all.get(), "velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3},
+                    h5md::kArrayChunkBytes, gz, path, P + "/velocity");
+  has_angular_velocity = opt.write_angular_velocity && p.has_angular_velocity();
+  if (has_angular_velocity)
+    angular_velocity.create(all.get(), "angular_velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                            {n, 3}, h5md::kArrayChunkBytes, gz, path, P + "/angular_velocity");
+
+  // Time-independent H5MD elements: plain datasets.
+  h5::write_fixed(all.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, {n}, p.id.data(), path);
+  h5::write_fixed(all.get(), "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, p.radius.data(), path);
+  h5::write_fixed(all.get(), "mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, p.mass.data(), path);
+  if (!p.type.empty())
+    h5::write_fixed(all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, p.type.data(), path);
+  ids = p.id;
+  radius = p.radius;
+  mass = p.mass;
+
+  has_contacts = opt.write_contacts && s.contacts.has_value();
+  if (has_contacts) {
+    Hid contacts = h5::create_group(f, "contacts", path);
+    contacts_group = h5::create_group(contacts.get(), "all", path);
+    const hid_t g = contacts_group.get();
+    const std::string C = h5md::kContacts;
+    auto series = [&](const char* name, hid_t ft, hid_t mt) {
+      return RowDataset::create(g, name, ft, mt, {}, h5md::kSeriesChunkBytes, 0, path,
+                                C + "/" + name);
+    };
+    c_step = series("step", H5T_STD_I64LE, H5T_NATIVE_INT64);
+    c_time = series("time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
+    c_count = series("count", H5T_STD_I64LE, H5T_NATIVE_INT64);
+    c_offset = series("offset", H5T_STD_I64LE, H5T_NATIVE_INT64);
+    auto column = [&](const char* name, hid_t ft, hid_t mt, std::vector<hsize_t> row) {
+      return RowDataset::create(g, name, ft, mt, std::move(row), h5md::kArrayChunkBytes, gz, path,
+                                C + "/" + name);
+    };
+    c_id_i = column("id_i", H5T_STD_I64LE, H5T_NATIVE_INT64, {});
+    c_id_j = column("id_j", H5T_STD_I64LE, H5T_NATIVE_INT64, {});
+    c_force = column("force", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3});
+  }
+}
+
+// The optional columns are those present in the first frame that has at least one contact.
+void H5mdWriter::Impl::fix_contact_columns(const Contacts& c) {
+  const hid_t g = contacts_group.get();
+  const std::string C = h5md::kContacts;
+  for (const auto& col : h5md::kVec3Columns)
+    if (!(c.*col.member).empty())
+      c_optional[col.name] =
+          RowDataset::create(g, col.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
+                             h5md::kArrayChunkBytes, opt.gzip_level, path, C + "/" + col.name);
+  for (const auto& col : h5md::kScalarColumns)
+    if (!(c.*col.member).empty())
+      c_optional[col.name] =
+          RowDataset::create(g, col.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
+                             h5md::kArrayChunkBytes, opt.gzip_level, path, C + "/" + col.name);
+  contact_columns_fixed = true;
+}
+
+void H5mdWriter::Impl::write_contacts(const Snapshot& s) {
+  const Contacts empty;
+  const Contacts& c = s.contacts ? *s.contacts : empty;
+  const hsize_t m = c.size();
+  if (m > 0) {
+    if (!contact_columns_fixed) fix_contact_columns(c);
+    // Flat columns first, per-frame count/offset last: a reader never sees an offset + count
+    // beyond the columns' length.
+    c_id_i.append(c.id_i.data(), m);
+    c_id_j.append(c.id_j.data(), m);
+    c_force.append(flat(c.force), m);
+    for (const auto& col : h5md::kVec3Columns)
+      if (auto it = c_optional.find(col.name); it != c_optional.end())
+        it->second.append(flat(c.*col.member), m);
+    for (const auto& col : h5md::kScalarColumns)
+      if (auto it = c_optional.find(col.name); it != c_optional.end())
+        it->second.append((c.*col.member).data(), m);
+  }
+  const std::int64_t count = std::int64_t(m), offset = contacts_total;
+  c_offset.append(&offset, 1);
+  c_count.append(&count, 1);
+  c_step.append(&s.step, 1);
+  c_time.append(&s.time, 1);
+  contacts_total += count;
+}
+
+void H5mdWriter::Impl::write_particles(const Snapshot& s) {
+  const auto& p = s.particles;
+  position.append(s.step, s.time, flat(p.position));
+  if (has_velocity) velocity.append(s.step, s.time, flat(p.velocity));
+  if (has_angular_velocity) angular_velocity.append(s.step, s.time, flat(p.angular_velocity));
+  const Vec3 edges = s.box.lengths();
+  const double tilt[3] = {s.box.xy, s.box.xz, s.box.yz};
+  box_edges.append(s.step, s.time, edges.data());
+  box_offset.append(s.step, s.time, s.box.lo.data());
+  box_tilt.append(s.step, s.time, tilt);
+}
+
+void H5mdWriter::append(const Snapshot& s) {
+  if (!impl_ || !impl_->file.valid()) throw std::runtime_error("H5mdWriter: append after close");
+  h5::QuietErrors quiet;
+  Impl& w = *impl_;
+  w.validate(s);
+  if (w.frames == 0) w.create_layout(s);
+  if (w.has_contacts) w.write_contacts(s);
+  w.write_particles(s);
+  ++w.frames;
+}
+
+void H5mdWriter::append_observables(std::int64_t step, double time,
+                                    const std::vector<std::pair<std::string, double>>& values) {
+  if (!impl_ || !impl_->file.valid())
+    throw std::runtime_error("H5mdWriter: append_observables after close");
+  h5::QuietErrors quiet;
+  Impl& w = *impl_;
+  std::set<std::string> names;
+  for (const auto& [name, v] : values) {
+    (void)v;
+    if (name.empty() || name == "." || name.find('/') != std::string::npos)
+      throw std::runtime_error(w.path + ": invalid observable name '" + name + "'");
+    if (!names.insert(name).second)
+      throw std::runtime_error(w.path + ": observable '" + name + "' given twice");
+  }
+  if (w.observables.empty()) {
+    if (values.empty()) throw std::runtime_error(w.path + ": append_observables with no values");
+    if (!h5::path_exists(w.file.get(), "observables"))
+      w.observables_group = h5::create_group(w.file.get(), "observables", w.path);
+    for (const auto& [name, v] : values) {
+      (void)v;
+      w.observables[name].create(w.observables_group.get(), name, H5T_IEEE_F64LE,
+                                 H5T_NATIVE_DOUBLE, {}, h5md::kSeriesChunkBytes, 0, w.path,
+                                 std::string(h5md::kObservables) + "/" + name);
+    }
+  } else {
+    bool same = names.size() == w.observables.size();
+    for (const auto& n : names) same = same && w.observables.count(n) > 0;
+    if (!same) {
+      std::string expected;
+      for (const auto& [n, ts] : w.observables) expected += (expected.empty() ? "" : ", ") + n;
+      throw std::runtime_error(w.path + ": observables at step " + std::to_string(step) +
+                               " differ from the first call's set {" + expected + "}");
+    }
+  }
+  for (const auto& [name, v] : values) w.observables.at(name).append(step, time, &v);
+}
+
+void H5mdWriter::flush() {
+  if (!impl_ || !impl_->file.valid()) throw std::runtime_error("H5mdWriter: flush after close");
+  h5::QuietErrors quiet;
+  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) h5::fail(impl_->path, "cannot flush");
+}
+
+void H5mdWriter::close() {
+  if (!impl_ || !impl_->file.valid()) return;
+  h5::QuietErrors quiet;
+  Impl& w = *impl_;
+  // Children first; the file id last, so HDF5 really closes (and completes) the file.
+  w.position = {};
+  w.velocity = {};
+  w.angular_velocity = {};
+  w.box_edges = {};
+  w.box_offset = {};
+  w.box_tilt = {};
+  w.c_step = {}; w.c_time = {}; w.c_count = {}; w.c_offset = {};
+  w.c_id_i = {}; w.c_id_j = {}; w.c_force = {};
+  w.c_optional.clear();
+  w.contacts_group.reset();
+  w.observables.clear();
+  w.observables_group.reset();
+  if (!w.file.close()) h5::fail(w.path, "cannot close");
+}
+
+std::size_t H5mdWriter::frames_written() const { return impl_ ? impl_->frames : 0; }
+const std::string& H5mdWriter::path() const { return impl_->path; }
+
+}  // namespace mm::coarse

@@ -1,0 +1,311 @@
+#include "coarse/io/hdf5_handles.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+namespace mm::coarse::h5 {
+
+QuietErrors::QuietErrors() {
+  H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+QuietErrors::~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+namespace {
+
+// Keeps the most specific description on the stack (walking upward starts at the failure point).
+herr_t first_error(unsigned n, const H5E_error2_t* err, void* client) {
+  auto* out = static_cast<std::string*>(client);
+  if (n == 0 && err && err->desc) *out = err->desc;
+  return 0;
+}
+
+}  // namespace
+
+void fail(const std::string& file, const std::string& what) {
+  std::string detail;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_error, &detail);
+  H5Eclear2(H5E_DEFAULT);
+  std::string msg = file + ": " + what;
+  if (!detail.empty()) msg += " (HDF5: " + detail + ")";
+  throw std::runtime_error(msg);
+}
+
+bool path_exists(hid_t loc, const std::string& path) {
+  std::size_t pos = 0;
+  while (pos <= path.size()) {
+    std::size_t next = path.find('/', pos);
+    if (next == std::string::npos) next = path.size();
+    if (next > pos) {
+      const std::string prefix = path.substr(0, next);
+      if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+      // An intermediate component must be a group for the next lookup to be valid.
+      if (next < path.size()) {
+        H5O_info_t info;
+        if (H5Oget_info_by_name(loc, prefix.c_str(), &info, H5P_DEFAULT) < 0 ||
+            info.type != H5O_TYPE_GROUP)
+          return false;
+      }
+    }
+    pos = next + 1;
+  }
+  return true;
+}
+
+H5O_type_t object_type(hid_t loc, const std::string& path) {
+  if (!path_exists(loc, path)) return H5O_TYPE_UNKNOWN;
+  H5O_info_t info;
+  if (H5Oget_info_by_name(loc, path.c_str(), &info, H5P_DEFAULT) < 0) return H5O_TYPE_UNKNOWN;
+  return info.type;
+}
+
+Hid create_group(hid_t loc, const std::string& name, const std::string& file) {
+  return Hid(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file,
+                   "cannot create group " + name),
+             H5Gclose);
+}
+
+Hid open_group(hid_t loc, const std::string& path, const std::string& file) {
+  if (object_type(loc, path) != H5O_TYPE_GROUP) fail(file, "missing group " + path);
+  return Hid(check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), file, "cannot open group " + path),
+             H5Gclose);
+}
+
+Hid open_dataset(hid_t loc, const std::string& path, const std::string& file) {
+  if (object_type(loc, path) != H5O_TYPE_DATASET) fail(file, "missing " + path);
+  return Hid(check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), file, "cannot open " + path),
+             H5Dclose);
+}
+
+namespace {
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* client) {
+  static_cast<std::vector<std::string>*>(client)->emplace_back(name);
+  return 0;
+}
+}  // namespace
+
+std::vector<std::string> child_names(hid_t group, const std::string& file,
+                                     const std::string& path) {
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  if (H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
+    fail(file, "cannot list group " + path);
+  return names;
+}
+
+namespace {
+
+void write_attr(hid_t obj, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                const void* data, const std::string& file) {
+  Hid space(check(dims.empty() ? H5Screate(H5S_SCALAR)
+                               : H5Screate_simple(int(dims.size()), dims.data(), nullptr),
+                  file, "cannot make dataspace for attribute " + name),
+            H5Sclose);
+  Hid attr(check(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), file,
+                 "cannot create attribute " + name),
+           H5Aclose);
+  if (H5Awrite(attr.get(), type, data) < 0) fail(file, "cannot write attribute " + name);
+}
+
+// Fixed-length, null-terminated ASCII string type of the given length (h5py reads it as bytes).
+Hid string_type(std::size_t len, const std::string& file) {
+  Hid t(check(H5Tcopy(H5T_C_S1), file, "cannot make string type"), H5Tclose);
+  if (H5Tset_size(t.get(), std::max<std::size_t>(len, 1)) < 0 ||
+      H5Tset_strpad(t.get(), H5T_STR_NULLTERM) < 0)
+    fail(file, "cannot make string type");
+  return t;
+}
+
+}  // namespace
+
+void write_attr_ints(hid_t obj, const std::string& name, const std::vector<int>& values,
+                     const std::string& file) {
+  write_attr(obj, name, H5T_NATIVE_INT, {values.size()}, values.data(), file);
+}
+
+void write_attr_int(hid_t obj, const std::string& name, int value, const std::string& file) {
+  write_attr(obj, name, H5T_NATIVE_INT, {}, &value, file);
+}
+
+void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
+                       const std::string& file) {
+  Hid t = string_type(value.size() + 1, file);
+  std::vector<char> buf(value.size() + 1, '\0');
+  std::memcpy(buf.data(), value.data(), value.size());
+  write_attr(obj, name, t.get(), {}, buf.data(), file);
+}
+
+void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& values,
+                        const std::string& file) {
+  std::size_t len = 1;
+  for (const auto& v : values) len = std::max(len, v.size() + 1);
+  Hid t = string_type(len, file);
+  std::vector<char> buf(len * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i)
+    std::memcpy(buf.data() + i * len, values[i].data(), values[i].size());
+  write_attr(obj, name, t.get(), {values.size()}, buf.data(), file);
+}
+
+std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
+                                           const std::string& file) {
+  if (H5Aexists(obj, name.c_str()) <= 0) return {};
+  Hid attr(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+           H5Aclose);
+  Hid ftype(check(H5Aget_type(attr.get()), file, "cannot type attribute " + name), H5Tclose);
+  if (H5Tget_class(ftype.get()) != H5T_STRING) fail(file, "attribute " + name + " is not a string");
+  Hid space(check(H5Aget_space(attr.get()), file, "cannot read attribute " + name), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0 || n > 4096) fail(file, "attribute " + name + " has an implausible size");
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(ftype.get()) > 0) {
+    Hid mtype(check(H5Tcopy(H5T_C_S1), file, "cannot make string type"), H5Tclose);
+    H5Tset_size(mtype.get(), H5T_VARIABLE);
+    std::vector<char*> ptrs(std::size_t(n), nullptr);
+    if (H5Aread(attr.get(), mtype.get(), ptrs.data()) < 0) fail(file, "cannot read attribute " + name);
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    H5Dvlen_reclaim(mtype.get(), space.get(), H5P_DEFAULT, ptrs.data());
+  } else {
+    const std::size_t len = H5Tget_size(ftype.get());
+    if (len == 0 || len > 65536) fail(file, "attribute " + name + " has an implausible size");
+    Hid mtype = string_type(len, file);
+    std::vector<char> buf(len * std::size_t(n) + 1, '\0');
+    if (H5Aread(attr.get(), mtype.get(), buf.data()) < 0) fail(file, "cannot read attribute " + name);
+    for (hssize_t i = 0; i < n; ++i) {
+      const char* p = buf.data() + std::size_t(i) * len;
+      out.emplace_back(p, strnlen(p, len));
+    }
+  }
+  return out;
+}
+
+void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                 std::vector<hsize_t> dims, const void* data, const std::string& file) {
+  Hid space(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), file,
+                  "cannot make dataspace for " + name),
+            H5Sclose);
+  Hid ds(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                          H5P_DEFAULT),
+               file, "cannot create dataset " + name),
+         H5Dclose);
+  if (H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    fail(file, "cannot write dataset " + name);
+}
+
+RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                              std::vector<hsize_t> row_dims, std::size_t chunk_bytes,
+                              int gzip_level, const std::string& file, const std::string& path) {
+  const int rank = int(row_dims.size()) + 1;
+  std::vector<hsize_t> dims(std::size_t(rank), 0), maxdims(std::size_t(rank), 0);
+  maxdims[0] = H5S_UNLIMITED;
+  for (std::size_t k = 0; k < row_dims.size(); ++k) dims[k + 1] = maxdims[k + 1] = row_dims[k];
+
+  // Chunk: whole rows while a row fits in chunk_bytes, otherwise one row split along its first
+  // dimension (e.g. a frame of more than ~40000 particles).
+  const std::size_t elem = H5Tget_size(file_type);
+  const std::size_t inner = std::accumulate(row_dims.begin() + (row_dims.empty() ? 0 : 1),
+                                            row_dims.end(), std::size_t(1),
+                                            [](std::size_t a, hsize_t b) { return a * b; }) * elem;
+  const std::size_t row_bytes = row_dims.empty() ? elem : inner * row_dims[0];
+  std::vector<hsize_t> chunk = dims;
+  if (row_bytes <= chunk_bytes) {
+    chunk[0] = std::max<hsize_t>(1, chunk_bytes / row_bytes);
+  } else {
+    chunk[0] = 1;
+    chunk[1] = std::max<hsize_t>(1, chunk_bytes / inner);
+  }
+  for (std::size_t k = 1; k < chunk.size(); ++k) chunk[k] = std::max<hsize_t>(1, chunk[k]);
+
+  Hid space(check(H5Screate_simple(rank, dims.data(), maxdims.data()), file,
+                  "cannot make dataspace for " + path),
+            H5Sclose);
+  Hid dcpl(check(H5Pcreate(H5P_DATASET_CREATE), file, "cannot make properties for " + path),
+           H5Pclose);
+  check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), file, "cannot set chunks of " + path);
+  if (gzip_level > 0) {
+    check(H5Pset_shuffle(dcpl.get()), file, "cannot set shuffle filter of " + path);
+    check(H5Pset_deflate(dcpl.get(), unsigned(std::min(gzip_level, 9))), file,
+          "cannot set gzip filter of " + path);
+  }
+  // A cache that holds a few chunks, evicting fully written chunks first (w0 = 1): appends then
+  // write each chunk once.
+  Hid dapl(check(H5Pcreate(H5P_DATASET_ACCESS), file, "cannot make properties for " + path),
+           H5Pclose);
+  std::size_t chunk_total = elem;
+  for (hsize_t c : chunk) chunk_total *= c;
+  check(H5Pset_chunk_cache(dapl.get(), 1031, std::max<std::size_t>(1 << 20, 4 * chunk_total), 1.0),
+        file, "cannot set chunk cache of " + path);
+
+  RowDataset d;
+  d.ds_ = Hid(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                               dapl.get()),
+                    file, "cannot create dataset " + path),
+              H5Dclose);
+  d.mem_type_ = mem_type;
+  d.row_dims_ = std::move(row_dims);
+  d.file_ = file;
+  d.path_ = path;
+  return d;
+}
+
+void RowDataset::append(const void* data, hsize_t n) {
+  if (n == 0) return;
+  std::vector<hsize_t> dims{rows_ + n}, start{rows_}, count{n};
+  for (hsize_t r : row_dims_) {
+    dims.push_back(r);
+    start.push_back(0);
+    count.push_back(r);
+  }
+  if (H5Dset_extent(ds_.get(), dims.data()) < 0) fail(file_, "cannot extend " + path_);
+  Hid fspace(check(H5Dget_space(ds_.get()), file_, "cannot get dataspace of " + path_), H5Sclose);
+  if (H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                          nullptr) < 0)
+    fail(file_, "cannot select rows of " + path_);
+  Hid mspace(check(H5Screate_simple(int(count.size()), count.data(), nullptr), file_,
+                   "cannot make memory dataspace for " + path_),
+             H5Sclose);
+  if (H5Dwrite(ds_.get(), mem_type_, mspace.get(), fspace.get(), H5P_DEFAULT, data) < 0)
+    fail(file_, "cannot write " + path_);
+  rows_ += n;
+}
+
+std::vector<hsize_t> dims_of(hid_t ds, const std::string& file, const std::string& path) {
+  Hid space(check(H5Dget_space(ds), file, "cannot get dataspace of " + path), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0 || rank > 8) fail(file, "bad rank of " + path);
+  std::vector<hsize_t> dims(std::size_t(rank), 0);
+  if (rank > 0 && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0)
+    fail(file, "cannot get dimensions of " + path);
+  return dims;
+}
+
+void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
+               const std::string& file, const std::string& path) {
+  if (n == 0) return;
+  const std::vector<hsize_t> dims = dims_of(ds, file, path);
+  if (dims.empty() || first + n > dims[0] || first + n < first)
+    fail(file, "rows out of range in " + path);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = first;
+  count[0] = n;
+  Hid fspace(check(H5Dget_space(ds), file, "cannot get dataspace of " + path), H5Sclose);
+  if (H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                          nullptr) < 0)
+    fail(file, "cannot select rows of " + path);
+  Hid mspace(check(H5Screate_simple(int(count.size()), count.data(), nullptr), file,
+                   "cannot make memory dataspace for " + path),
+             H5Sclose);
+  if (H5Dread(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf) < 0)
+    fail(file, "cannot read " + path + " (file corrupt or truncated?)");
+}
+
+void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
+                     const std::string& path) {
+  const hsize_t stored = H5Dget_storage_size(ds);
+  if (bytes > (1u << 20) && bytes / 1032 > stored)
+    fail(file, path + " declares " + std::to_string(bytes) + " bytes but stores only " +
+                   std::to_string(stored) + " (corrupt file)");
+}
+
+}  // namespace mm::coarse::h5

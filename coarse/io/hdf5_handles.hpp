@@ -1,0 +1,131 @@
+#pragma once
+// Private helpers of the H5MD writer and reader: RAII ownership of HDF5 ids, HDF5 failures turned
+// into std::runtime_error naming the file and the object, and the few dataset operations the
+// trajectory schema needs (extendable row datasets, row-range reads, attributes).
+// Not part of the public API of coarse/io.
+
+#include <hdf5.h>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace mm::coarse::h5 {
+
+// Owns one HDF5 id and closes it with the matching H5?close function.
+class Hid {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Hid() = default;
+  Hid(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  Hid(Hid&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = H5I_INVALID_HID; }
+  Hid& operator=(Hid&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = o.id_;
+      closer_ = o.closer_;
+      o.id_ = H5I_INVALID_HID;
+    }
+    return *this;
+  }
+  ~Hid() { reset(); }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  // Closes now and reports whether HDF5 succeeded (the destructor cannot report).
+  bool close() {
+    const bool ok = id_ < 0 || !closer_ || closer_(id_) >= 0;
+    id_ = H5I_INVALID_HID;
+    return ok;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+// Silences HDF5's automatic error-stack printing for its lifetime; restores the previous handler.
+class QuietErrors {
+ public:
+  QuietErrors();
+  ~QuietErrors();
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// "<file>: <what>" plus the innermost HDF5 error description when the stack has one.
+[[noreturn]] void fail(const std::string& file, const std::string& what);
+// Throws through fail() when an HDF5 call returned a negative id/status.
+inline hid_t check(hid_t id, const std::string& file, const std::string& what) {
+  if (id < 0) fail(file, what);
+  return id;
+}
+
+// True when every component of the slash-separated path exists below loc.
+bool path_exists(hid_t loc, const std::string& path);
+// The object type at path (H5O_TYPE_GROUP / H5O_TYPE_DATASET) or H5O_TYPE_UNKNOWN when absent.
+H5O_type_t object_type(hid_t loc, const std::string& path);
+
+Hid create_group(hid_t loc, const std::string& name, const std::string& file);
+Hid open_group(hid_t loc, const std::string& path, const std::string& file);
+Hid open_dataset(hid_t loc, const std::string& path, const std::string& file);
+// Names of the direct children of a group, in creation/name order.
+std::vector<std::string> child_names(hid_t group, const std::string& file, const std::string& path);
+
+void write_attr_ints(hid_t obj, const std::string& name, const std::vector<int>& values,
+                     const std::string& file);
+void write_attr_int(hid_t obj, const std::string& name, int value, const std::string& file);
+void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
+                       const std::string& file);
+void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& values,
+                        const std::string& file);
+// Reads a string or string-array attribute (fixed or variable length); empty when absent.
+std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
+                                           const std::string& file);
+
+// A fixed-size dataset of n rows with the given trailing dimensions, written in one go.
+void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                 std::vector<hsize_t> dims, const void* data, const std::string& file);
+
+// A dataset with an unlimited first dimension that grows by whole rows.
+class RowDataset {
+ public:
+  RowDataset() = default;
+  // row_dims: the dimensions of one row (empty for a scalar per row). chunk_bytes: target size of
+  // one chunk; the chunk holds as many rows as fit (at least one row, or a split row if huge).
+  static RowDataset create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                           std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip_level,
+                           const std::string& file, const std::string& path);
+  // Appends n rows from contiguous memory of mem_type.
+  void append(const void* data, hsize_t n);
+  hsize_t rows() const { return rows_; }
+  bool valid() const { return ds_.valid(); }
+
+ private:
+  Hid ds_;
+  hid_t mem_type_ = H5I_INVALID_HID;
+  std::vector<hsize_t> row_dims_;
+  hsize_t rows_ = 0;
+  std::string file_, path_;
+};
+
+// Shape of an open dataset.
+std::vector<hsize_t> dims_of(hid_t ds, const std::string& file, const std::string& path);
+// Reads rows [first, first+n) of a dataset (all trailing dimensions) into buf, as mem_type.
+void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
+               const std::string& file, const std::string& path);
+// Throws unless reading `bytes` from this dataset is plausible for its stored size: a hostile
+// header could declare huge extents backed by no data. Deflate cannot compress beyond ~1032:1.
+void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
+                     const std::string& path);
+
+}  // namespace mm::coarse::h5
