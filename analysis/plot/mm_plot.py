@@ -2,6 +2,7 @@
 """Figures of micromacro (Debian's python3-matplotlib; no other dependency).
 
 Usage: mm_plot.py contact-curve CSV PNG K1 K2HAT KC
+       mm_plot.py run-curves OBSERVABLES_CSV OUT_PREFIX
 Each subcommand reads the CSV files micromacro writes and draws one PNG.
 """
 import csv
@@ -42,7 +43,70 @@ def contact_curve(csv_path, png_path, k1, k2hat, kc):
     fig.savefig(png_path, dpi=130)
 
 
-COMMANDS = {"contact-curve": contact_curve}
+def read_observables(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{path}: no data rows")
+    return rows
+
+
+def run_curves(csv_path, prefix):
+    """From one run's observables.csv: P*(nu) (Fig. 3), C4*(nu) (Fig. 4), fractions (Fig. 2)."""
+    rows = read_observables(csv_path)
+    branches = {"compress": [r for r in rows if r["phase_kind"] == "compress"],
+                "decompress": [r for r in rows if r["phase_kind"] == "decompress"]}
+    style = {"compress": "-", "decompress": "--"}
+
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for kind, rs in branches.items():
+        if rs:
+            nu = [float(r["nu"]) for r in rs]
+            p = [float(r["p_star"]) for r in rs]
+            ax.plot(nu, p, style[kind], label=kind)
+            zoom.plot(nu, p, style[kind], label=kind)
+    ax.set_xlabel(r"volume fraction $\nu$")
+    ax.set_ylabel(r"$P^* = P / k^*$")
+    ax.set_title("pressure (paper Fig. 3)")
+    ax.legend()
+    zoom.set_xlim(0.5, 0.7)
+    zoom.set_ylim(-0.002, 0.01)
+    zoom.set_xlabel(r"volume fraction $\nu$")
+    zoom.set_title("zoom into the jamming regime")
+    fig.tight_layout()
+    fig.savefig(prefix + "pressure.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    rs = branches["compress"]
+    ax.plot([float(r["nu"]) for r in rs], [float(r["c4_star"]) for r in rs], "-", label=r"$C_4^*$")
+    ax.plot([float(r["nu"]) for r in rs], [float(r["c"]) for r in rs], ":", label=r"$C$")
+    ax.set_xlabel(r"volume fraction $\nu$")
+    ax.set_ylabel("coordination number")
+    ax.set_title("coordination during compression (paper Fig. 4)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(prefix + "coordination.png", dpi=120)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
+    names = ["f0", "f1", "f2", "f3", "f4", "f5", "f6plus"]
+    labels = ["C=0", "C=1", "C=2", "C=3", "C=4", "C=5", "C>=6"]
+    for ax, kind in zip(axes, ["compress", "decompress"]):
+        rs = branches[kind]
+        for name, label in zip(names, labels):
+            if rs:
+                ax.plot([float(r["nu"]) for r in rs], [float(r[name]) for r in rs], label=label)
+        ax.set_xlabel(r"volume fraction $\nu$")
+        ax.set_title(f"fractions by contact count, {kind} (paper Fig. 2)")
+    axes[0].set_ylabel("fraction of particles")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(prefix + "fractions.png", dpi=120)
+    plt.close(fig)
+
+
+COMMANDS = {"contact-curve": contact_curve, "run-curves": run_curves}
 
 if __name__ == "__main__":
     if len(sys.argv) < 2 or sys.argv[1] not in COMMANDS:

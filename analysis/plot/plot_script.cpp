@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace mm::analysis {
 
@@ -17,7 +18,10 @@ std::string shell_quote(const std::string& s) {
 
 void run_plot_script(const std::vector<std::string>& args) {
   const char* override_script = std::getenv("MM_PLOT_SCRIPT");
-  std::string command = "python3 " + shell_quote(override_script ? override_script : MM_PLOT_SCRIPT);
+  // Debian's interpreter, which has python3-matplotlib, even when another python3 is first on PATH.
+  const char* python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+  std::string command = std::string(python) + " " +
+                        shell_quote(override_script ? override_script : MM_PLOT_SCRIPT);
   for (const auto& a : args) command += " " + shell_quote(a);
   const int status = std::system(command.c_str());
   if (status != 0)

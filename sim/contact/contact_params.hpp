@@ -16,6 +16,12 @@ enum class CoulombNormal {
   repulsive,  // f_n + kc*delta, clipped at 0 (Luding 2008, LAMMPS documentation)
 };
 
+// Lever arm of the angular velocities in the relative tangential velocity at the contact.
+enum class TangentialArm {
+  contact_point,  // a - delta/2, the distance from the centre to the contact point (MercuryDPM)
+  radius,         // a, the full radius (LAMMPS pair granular and gran/*)
+};
+
 struct ContactParams {
   double k = 1.5e5;                  // k = k2hat, elastic (un/reloading limit) stiffness
   double k1_over_k = 0.666;          // plastic loading stiffness
@@ -30,6 +36,7 @@ struct ContactParams {
   double gammabr_over_gamma = 0.03;  // background damping of angular velocities
   AdhesiveUpdate adhesive_update = AdhesiveUpdate::consistent_k2;
   CoulombNormal coulomb_normal = CoulombNormal::total;
+  TangentialArm tangential_arm = TangentialArm::contact_point;
 
   double k2hat() const { return k; }
   double k1() const { return k1_over_k * k; }

@@ -23,6 +23,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   const double gamma_n = params.gamma_n;
   const TangentialLaw tangential(params);
   const double k2hat = params.k2hat();
+  const double arm_shift = params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0;
   ForceSums sums;
   double virial_trace = 0.0;
   if (o.contact_count) o.contact_count->assign(n, 0);
@@ -73,7 +74,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       if constexpr (Friction) {
         const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;  // centre to contact point
         const Vec3 wi(p.wx[i], p.wy[i], p.wz[i]), wj(p.wx[j], p.wy[j], p.wz[j]);
-        const Vec3 v_rel = dv - (li * wi + lj * wj).cross(nrm);
+        const double vi_arm = ai - arm_shift * delta, vj_arm = aj - arm_shift * delta;
+        const Vec3 v_rel = dv - (vi_arm * wi + vj_arm * wj).cross(nrm);
         const Vec3 v_t = v_rel - v_rel.dot(nrm) * nrm;
         Vec3 spring(list.xi_x[k], list.xi_y[k], list.xi_z[k]);
         bool sliding = list.sliding[k];

@@ -29,6 +29,8 @@ ContactParams read_contact_section(const toml::value& table) {
       update == "current_k2" ? AdhesiveUpdate::current_k2 : AdhesiveUpdate::consistent_k2;
   const std::string normal = t.choice("coulomb_normal", {"total", "repulsive"}, "total");
   p.coulomb_normal = normal == "repulsive" ? CoulombNormal::repulsive : CoulombNormal::total;
+  const std::string arm = t.choice("tangential_arm", {"contact_point", "radius"}, "contact_point");
+  p.tangential_arm = arm == "radius" ? TangentialArm::radius : TangentialArm::contact_point;
   t.reject_unknown_keys();
   return p;
 }

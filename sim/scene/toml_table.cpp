@@ -5,11 +5,20 @@
 
 namespace mm::sim {
 
+namespace {
+// "FILE:LINE: message", then toml11's excerpt of the offending line.
+std::string located(const std::string& message, const toml::value& at, const std::string& note) {
+  const toml::source_location loc = at.location();
+  return fmt::format("{}:{}: {}\n{}", loc.file_name(), loc.line(), message,
+                     toml::format_error(message, at, note));
+}
+}  // namespace
+
 TomlTable::TomlTable(const toml::value& table, std::string where)
     : table_(table), where_(std::move(where)) {
   if (!table_.is_table())
-    throw SceneError(toml::format_error(fmt::format("{} must be a table", where_), table_,
-                                        "expected a table here"));
+    throw SceneError(located(fmt::format("{} must be a table", where_), table_,
+                             "expected a table here"));
 }
 
 bool TomlTable::has(const std::string& key) const { return table_.contains(key); }
@@ -21,8 +30,8 @@ const toml::value& TomlTable::value(const std::string& key) {
 }
 
 void TomlTable::fail(const std::string& key, const std::string& message) const {
-  if (has(key)) throw SceneError(toml::format_error(message, table_.at(key), "this key"));
-  throw SceneError(toml::format_error(message, table_, "in this table"));
+  if (has(key)) throw SceneError(located(message, table_.at(key), "this key"));
+  throw SceneError(located(message, table_, "in this table"));
 }
 
 double TomlTable::number(const std::string& key, std::optional<double> fallback) {
@@ -96,8 +105,8 @@ bool TomlTable::boolean(const std::string& key, std::optional<bool> fallback) {
 void TomlTable::reject_unknown_keys() const {
   for (const auto& [key, v] : table_.as_table())
     if (!read_.count(key))
-      throw SceneError(toml::format_error(fmt::format("unknown key `{}` in {}", key, where_), v,
-                                          "not a key of this table"));
+      throw SceneError(located(fmt::format("unknown key `{}` in {}", key, where_), v,
+                               "not a key of this table"));
 }
 
 toml::value parse_toml_file(const std::string& path) {

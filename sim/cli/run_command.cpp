@@ -1,0 +1,34 @@
+#include "sim/cli/run_command.hpp"
+
+#include <fmt/format.h>
+#include <memory>
+
+#include "sim/engine/scene_runner.hpp"
+#include "sim/scene/scene.hpp"
+
+namespace mm::sim {
+
+namespace {
+struct RunCommandOptions {
+  std::string scene, out;
+  bool overwrite = false, quiet = false;
+};
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunCommandOptions>();
+  CLI::App* sub = app.add_subcommand("run", "Run a scene file's protocol (DEM)");
+  sub->add_option("scene", o->scene, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", o->out, "Output folder: observables.csv, trajectory.h5")->required();
+  sub->add_flag("--overwrite", o->overwrite, "Replace an earlier run's results in --out");
+  sub->add_flag("--quiet", o->quiet, "No progress line");
+  sub->callback([o] {
+    const Scene scene = read_scene(o->scene);
+    const RunSummary s = run_scene(scene, {o->out, o->overwrite, !o->quiet});
+    fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds\n",
+               o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
+               s.final_volume_fraction, s.neighbor_builds);
+  });
+}
+
+}  // namespace mm::sim

@@ -1,0 +1,106 @@
+#include "sim/engine/initial_packing.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace mm::sim {
+
+InitialState random_packing(const ParticleSpec& spec, bool rotation) {
+  InitialState s;
+  const std::size_t n = static_cast<std::size_t>(spec.count);
+  Particles& p = s.particles;
+  p.resize(n, rotation);
+  std::mt19937_64 rng(spec.seed);
+  std::uniform_real_distribution<double> radius(spec.radius_min, spec.radius_max);
+  double volume = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    p.radius[i] = radius(rng);
+    volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+    p.id[i] = static_cast<std::int64_t>(i + 1);
+  }
+  s.box_length = std::cbrt(volume / spec.initial_volume_fraction);
+  std::uniform_real_distribution<double> coordinate(0.0, s.box_length);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] = coordinate(rng);
+    p.y[i] = coordinate(rng);
+    p.z[i] = coordinate(rng);
+  }
+  p.set_solid_spheres(spec.density);
+  return s;
+}
+
+InitialState read_lammps_data(const std::string& path, bool rotation) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open LAMMPS data file", path));
+  std::string line;
+  long long atoms = -1;
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  bool have_bounds[3] = {false, false, false};
+  int number = 0;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(fmt::format("{}:{}: {}", path, number, what));
+  };
+  std::getline(in, line);  // title line
+  ++number;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string body = line.substr(0, line.find('#'));
+    std::istringstream ls(body);
+    std::string a, b, c, d;
+    ls >> a >> b >> c >> d;
+    if (a.empty()) continue;
+    if (b == "atoms") atoms = std::stoll(a);
+    else if (c == "xlo" || c == "ylo" || c == "zlo") {
+      const int axis = c[0] - 'x';
+      lo[axis] = std::stod(a);
+      hi[axis] = std::stod(b);
+      have_bounds[axis] = true;
+    } else if (b == "xy" || (c == "xy" && d == "xz")) {
+      fail("triclinic boxes are not supported by the engine (it simulates a periodic cube)");
+    } else if (a == "Atoms") {
+      if (!c.empty() && c != "sphere") fail(fmt::format("atom style `{}`: need `sphere`", c));
+      break;
+    }
+  }
+  if (atoms <= 0) fail("no `N atoms` line before the Atoms section");
+  if (!(have_bounds[0] && have_bounds[1] && have_bounds[2])) fail("missing box bounds");
+  const double L = hi[0] - lo[0];
+  for (int a = 1; a < 3; ++a)
+    if (std::abs((hi[a] - lo[a]) - L) > 1e-9 * L) fail("the box is not a cube");
+  InitialState s;
+  s.box_length = L;
+  Particles& p = s.particles;
+  const std::size_t n = static_cast<std::size_t>(atoms);
+  p.resize(n, rotation);
+  std::size_t read = 0;
+  while (read < n && std::getline(in, line)) {
+    ++number;
+    const std::string body = line.substr(0, line.find('#'));
+    std::istringstream ls(body);
+    long long id = 0;
+    int type = 0;
+    double diameter = 0, density = 0, x = 0, y = 0, z = 0;
+    if (!(ls >> id)) continue;  // blank line
+    if (!(ls >> type >> diameter >> density >> x >> y >> z))
+      fail("expected `id type diameter density x y z` (atom_style sphere)");
+    if (!(diameter > 0) || !(density > 0)) fail("diameter and density must be positive");
+    p.id[read] = id;
+    p.radius[read] = 0.5 * diameter;
+    p.x[read] = x - lo[0];
+    p.y[read] = y - lo[1];
+    p.z[read] = z - lo[2];
+    p.mass[read] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[read], 3);
+    p.inv_mass[read] = 1.0 / p.mass[read];
+    if (rotation) p.inv_inertia[read] = 1.0 / (0.4 * p.mass[read] * p.radius[read] * p.radius[read]);
+    ++read;
+  }
+  if (read != n) fail(fmt::format("the Atoms section ends after {} of {} atoms", read, n));
+  return s;
+}
+
+}  // namespace mm::sim

@@ -1,0 +1,24 @@
+#pragma once
+// Initial states: a seeded random packing (paper Sect. 3: random, with small overlaps), or a
+// LAMMPS data file (atom_style sphere, as peers/lammps/make_init.in writes).
+#include <string>
+
+#include "sim/engine/particles.hpp"
+#include "sim/scene/scene.hpp"
+
+namespace mm::sim {
+
+struct InitialState {
+  Particles particles;
+  double box_length = 0.0;
+};
+
+// Radii uniform in [radius_min, radius_max]; positions uniform in the cube whose size gives the
+// requested volume fraction. Like LAMMPS `create_atoms random`, overlaps are allowed (they form
+// the clusters the paper reports at high cohesion); reproducible from the seed.
+InitialState random_packing(const ParticleSpec& spec, bool rotation);
+
+// Reads `id type diameter density x y z` atoms of a cubic periodic LAMMPS data file.
+InitialState read_lammps_data(const std::string& path, bool rotation);
+
+}  // namespace mm::sim

@@ -1,0 +1,228 @@
+#include "sim/engine/scene_runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "coarse/io/h5md_writer.hpp"
+#include "sim/engine/initial_packing.hpp"
+#include "sim/engine/observables.hpp"
+#include "sim/engine/system.hpp"
+#include "sim/io/snapshot_export.hpp"
+
+namespace mm::sim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct PhasePlan {
+  std::int64_t steps = 0;
+  double strain_rate = 0.0;  // d ln L / dt
+};
+
+PhasePlan plan_phase(const Phase& ph, const System& s) {
+  PhasePlan plan;
+  const double dt = s.dt();
+  if (ph.kind == PhaseKind::relax) {
+    plan.steps = ph.duration ? std::llround(*ph.duration / dt) : INT64_MAX;
+    return plan;
+  }
+  if (ph.box_strain_rate) {
+    plan.steps = *ph.steps;
+    plan.strain_rate = *ph.box_strain_rate;
+    return plan;
+  }
+  const double nu0 = s.volume_fraction(), nu1 = *ph.to;
+  const double log_ratio = std::log(nu0 / nu1) / 3.0;  // ln(L1/L0)
+  if ((ph.kind == PhaseKind::compress && !(nu1 > nu0)) ||
+      (ph.kind == PhaseKind::decompress && !(nu1 < nu0)))
+    throw std::runtime_error(fmt::format("phase `{}` to nu = {} starts at nu = {:.6f}: wrong direction",
+                                         ph.name(), nu1, nu0));
+  const double duration = ph.duration ? *ph.duration : std::abs(log_ratio) / *ph.strain_rate;
+  plan.steps = std::max<std::int64_t>(1, std::llround(duration / dt));
+  // the rate that reaches the target exactly after a whole number of steps
+  plan.strain_rate = log_ratio / (static_cast<double>(plan.steps) * dt);
+  return plan;
+}
+
+class ObservablesCsv {
+ public:
+  explicit ObservablesCsv(const std::string& path) : path_(path), out_(path) {
+    if (!out_) throw std::runtime_error(fmt::format("{}: cannot write", path));
+  }
+  void write(const System& s, std::size_t phase, const std::string& kind,
+             const std::vector<std::pair<std::string, double>>& cols) {
+    if (!header_) {
+      out_ << "step,time,phase,phase_kind";
+      for (const auto& c : cols) out_ << ',' << c.first;
+      out_ << '\n';
+      header_ = true;
+    }
+    out_ << s.step_count() << ',' << fmt::format("{:.10g}", s.time()) << ',' << phase << ',' << kind;
+    for (const auto& c : cols) out_ << ',' << fmt::format("{:.12g}", c.second);
+    out_ << '\n';
+    out_.flush();
+    if (!out_) throw std::runtime_error(fmt::format("{}: write failed", path_));
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+  bool header_ = false;
+};
+
+class Progress {
+ public:
+  explicit Progress(bool on) : on_(on), tty_(isatty(STDERR_FILENO)), start_(Clock::now()), last_(start_) {}
+  void update(const System& s, const std::string& phase, std::int64_t done, std::int64_t total,
+              double p_star, std::int64_t steps_since_start) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    const double since_last = std::chrono::duration<double>(now - last_).count();
+    if (since_last < (tty_ ? 0.5 : 10.0)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = steps_since_start / std::max(elapsed, 1e-9);
+    const double left = total > 0 && total < INT64_MAX ? (total - done) / std::max(rate, 1e-9) : 0.0;
+    const int width = 24;
+    const int filled = total > 0 && total < INT64_MAX ? static_cast<int>(width * done / total) : 0;
+    std::fprintf(stderr, "%s[%s%s] %-10s nu %.4f  P* %.3e  %.0f steps/s  phase left %.0f s%s",
+                 tty_ ? "\r" : "", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), phase.c_str(), s.volume_fraction(),
+                 p_star, rate, left, tty_ ? "   " : "\n");
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (on_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool on_, tty_;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace
+
+double scene_time_step(const Scene& scene, double radius_min, double density) {
+  const ContactParams& c = scene.contact;
+  const double tc = smallest_contact_time(c, radius_min, density);
+  const double dt = scene.integration.dt ? *scene.integration.dt : *scene.integration.dt_over_tc * tc;
+  const double m = density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_min, 3);
+  const double limit = 2.0 / std::sqrt(c.k2hat() / (0.5 * m));
+  if (dt > limit && !scene.integration.force_dt)
+    throw std::runtime_error(fmt::format(
+        "{}: [integration] dt = {:.4g} is above the stability limit {:.4g} (2/omega_0 of the "
+        "smallest pair; t_c = {:.4g}); set force_dt = true to run anyway",
+        scene.path, dt, limit, tc));
+  return dt;
+}
+
+RunSummary run_scene(const Scene& scene, const RunOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path dir(options.out_dir);
+  fs::create_directories(dir);
+  const fs::path csv_path = dir / "observables.csv", h5_path = dir / "trajectory.h5";
+  if (!options.overwrite)
+    for (const fs::path& f : {csv_path, h5_path})
+      if (fs::exists(f))
+        throw std::runtime_error(fmt::format("{} exists: refusing to overwrite an earlier run "
+                                             "(use --overwrite, or another --out)", f.string()));
+
+  const bool rotation = scene.contact.frictional();
+  InitialState init = scene.particles.from.empty()
+                          ? random_packing(scene.particles, rotation)
+                          : read_lammps_data(scene.particles.from, rotation);
+  double radius_min = init.particles.radius.empty() ? 1.0 : init.particles.radius[0];
+  double density = 0.0;
+  for (std::size_t i = 0; i < init.particles.size(); ++i) {
+    radius_min = std::min(radius_min, init.particles.radius[i]);
+    density = init.particles.mass[i] / (4.0 / 3.0 * std::numbers::pi * std::pow(init.particles.radius[i], 3));
+  }
+  const double dt = scene_time_step(scene, radius_min, density);
+  System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin);
+
+  coarse::H5mdWriterOptions wopt;
+  wopt.overwrite = options.overwrite;
+  wopt.write_velocity = scene.output.velocities;
+  wopt.write_angular_velocity = scene.output.velocities && rotation;
+  wopt.write_contacts = scene.output.contacts;
+  coarse::H5mdWriter trajectory(h5_path.string(), wopt);
+  ObservablesCsv csv(csv_path.string());
+  Progress progress(options.progress);
+
+  const Observables first = measure_observables(system);
+  const double e0 = first.e_kin + first.e_rot + first.e_elastic;
+  std::vector<ContactRecord> records;
+  auto write_snapshot = [&] {
+    trajectory.append(export_snapshot(system, scene.output.contacts ? &records : nullptr,
+                                      scene.output.velocities));
+    trajectory.flush();
+  };
+  auto write_observables = [&](std::size_t phase, const std::string& kind) {
+    const Observables o = measure_observables(system);
+    const auto cols = observable_columns(o, e0);
+    csv.write(system, phase, kind, cols);
+    auto series = cols;
+    series.emplace_back("phase", static_cast<double>(phase));
+    trajectory.append_observables(system.step_count(), system.time(), series);
+    return o;
+  };
+  // The initial state: one measured evaluation with records.
+  system.step(true, &records);
+  write_observables(0, scene.protocol.front().name());
+  write_snapshot();
+
+  const auto start = Clock::now();
+  std::int64_t steps_done = 0;
+  const std::int64_t obs_every = scene.output.observables_every;
+  const std::int64_t snap_every = scene.output.snapshots_every;
+  for (std::size_t ph = 0; ph < scene.protocol.size(); ++ph) {
+    const Phase& phase = scene.protocol[ph];
+    const PhasePlan plan = plan_phase(phase, system);
+    system.set_strain_rate(plan.strain_rate);
+    const std::string kind = phase.name();
+    double p_star = 0.0;
+    for (std::int64_t k = 1; k <= plan.steps; ++k) {
+      const std::int64_t global = system.step_count() + 1;
+      const bool last = k == plan.steps;
+      const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
+      const bool obs = global % obs_every == 0 || last || snap;
+      system.step(obs, snap ? &records : nullptr);
+      ++steps_done;
+      if (obs) {
+        const Observables o = write_observables(ph, kind);
+        p_star = o.p_star;
+        if (phase.until_kinetic_energy_below && o.e_kin + o.e_rot < *phase.until_kinetic_energy_below) {
+          if (snap_every > 0 || ph + 1 == scene.protocol.size()) {
+            if (!snap) {
+              system.step(true, &records);
+              write_observables(ph, kind);
+            }
+            write_snapshot();
+          }
+          break;
+        }
+      }
+      if (snap) write_snapshot();
+      progress.update(system, kind, k, plan.steps, p_star, steps_done);
+    }
+  }
+  system.set_strain_rate(0.0);
+  progress.finish();
+  trajectory.close();
+  RunSummary summary;
+  summary.steps = steps_done;
+  summary.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.final_volume_fraction = system.volume_fraction();
+  summary.neighbor_builds = system.neighbor_list().builds();
+  return summary;
+}
+
+}  // namespace mm::sim

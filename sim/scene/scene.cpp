@@ -1,0 +1,133 @@
+#include "sim/scene/scene.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <limits>
+#include <numbers>
+
+#include "sim/scene/contact_section.hpp"
+#include "sim/scene/toml_table.hpp"
+
+namespace mm::sim {
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+ParticleSpec read_particles(const toml::value& v, const std::string& scene_dir) {
+  TomlTable t(v, "[particles]");
+  ParticleSpec s;
+  s.density = t.number_in("density", 0.0, inf, std::nullopt, true);
+  if (t.has("from")) {
+    s.from = t.text("from");
+    if (std::filesystem::path(s.from).is_relative()) s.from = scene_dir + "/" + s.from;
+    if (!std::filesystem::exists(s.from)) t.fail("from", fmt::format("`from` file {} does not exist", s.from));
+    t.reject_unknown_keys();
+    return s;
+  }
+  s.count = t.integer_in("count", 1, 100000000);
+  s.radius_min = t.number_in("radius_min", 0.0, inf, std::nullopt, true);
+  s.radius_max = t.number_in("radius_max", 0.0, inf, std::nullopt, true);
+  if (s.radius_max < s.radius_min) t.fail("radius_max", "`radius_max` must not be below `radius_min`");
+  s.distribution = t.choice("distribution", {"uniform"}, "uniform");
+  s.seed = static_cast<std::uint64_t>(t.integer_in("seed", 0, std::numeric_limits<long long>::max(), 1));
+  s.initial_volume_fraction = t.number_in("initial_volume_fraction", 0.0, 0.5, std::nullopt, true);
+  t.reject_unknown_keys();
+  return s;
+}
+
+IntegrationSpec read_integration(const toml::value& v) {
+  TomlTable t(v, "[integration]");
+  IntegrationSpec s;
+  if (t.has("dt") == t.has("dt_over_tc"))
+    t.fail("dt", "[integration] needs exactly one of `dt` and `dt_over_tc`");
+  if (t.has("dt")) s.dt = t.number_in("dt", 0.0, inf, std::nullopt, true);
+  else s.dt_over_tc = t.number_in("dt_over_tc", 0.0, 1.0, std::nullopt, true);
+  s.skin = t.number_in("skin", 0.0, inf, 0.3, true);
+  s.force_dt = t.boolean("force_dt", false);
+  t.reject_unknown_keys();
+  return s;
+}
+
+Phase read_phase(const toml::value& v, std::size_t index) {
+  TomlTable t(v, fmt::format("[[protocol]] #{}", index + 1));
+  Phase ph;
+  const std::string kind = t.choice("kind", {"compress", "decompress", "relax"});
+  ph.kind = kind == "compress" ? PhaseKind::compress
+            : kind == "decompress" ? PhaseKind::decompress : PhaseKind::relax;
+  if (t.has("duration")) ph.duration = t.number_in("duration", 0.0, inf, std::nullopt, true);
+  if (ph.kind == PhaseKind::relax) {
+    if (t.has("until_kinetic_energy_below"))
+      ph.until_kinetic_energy_below = t.number_in("until_kinetic_energy_below", 0.0, inf, std::nullopt, true);
+    if (!ph.duration && !ph.until_kinetic_energy_below)
+      t.fail("duration", "a relax phase needs `duration` and/or `until_kinetic_energy_below`");
+    t.reject_unknown_keys();
+    return ph;
+  }
+  if (t.has("box_strain_rate")) {  // LAMMPS-style: a fixed rate for a fixed number of steps
+    ph.box_strain_rate = t.number("box_strain_rate");
+    ph.steps = t.integer_in("steps", 1, std::numeric_limits<long long>::max());
+    if ((ph.kind == PhaseKind::compress) != (*ph.box_strain_rate < 0))
+      t.fail("box_strain_rate", "`box_strain_rate` must be < 0 to compress and > 0 to decompress");
+    t.reject_unknown_keys();
+    return ph;
+  }
+  ph.to = t.number_in("to", 0.0, 0.95, std::nullopt, true);
+  if (t.has("strain_rate") == t.has("duration"))
+    t.fail("to", "a compress/decompress phase needs exactly one of `duration` and `strain_rate`");
+  if (t.has("strain_rate")) ph.strain_rate = t.number_in("strain_rate", 0.0, inf, std::nullopt, true);
+  t.reject_unknown_keys();
+  return ph;
+}
+
+OutputSpec read_output(const toml::value& v) {
+  TomlTable t(v, "[output]");
+  OutputSpec s;
+  const long long big = std::numeric_limits<long long>::max();
+  s.observables_every = t.integer_in("observables_every", 1, big, 1000);
+  s.snapshots_every = t.integer_in("snapshots_every", 0, big, 0);
+  s.contacts = t.boolean("contacts", true);
+  s.velocities = t.boolean("velocities", true);
+  t.reject_unknown_keys();
+  return s;
+}
+}  // namespace
+
+std::string Phase::name() const {
+  switch (kind) {
+    case PhaseKind::compress: return "compress";
+    case PhaseKind::decompress: return "decompress";
+    case PhaseKind::relax: return "relax";
+  }
+  return "?";
+}
+
+double smallest_contact_time(const ContactParams& c, double radius_min, double density) {
+  const double m = density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_min, 3);
+  const double m_r = 0.5 * m;
+  const double eta = c.gamma_n / (2.0 * m_r);
+  const double w2 = c.k2hat() / m_r - eta * eta;
+  // Overdamped: no oscillation; the elastic time scale bounds the step instead.
+  return w2 > 0 ? std::numbers::pi / std::sqrt(w2) : std::numbers::pi / std::sqrt(c.k2hat() / m_r);
+}
+
+Scene read_scene(const std::string& path) {
+  const toml::value root = parse_toml_file(path);
+  TomlTable top(root, fmt::format("scene file {}", path));
+  Scene s;
+  s.path = path;
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  s.particles = read_particles(top.value("particles"), dir.empty() ? "." : dir);
+  s.contact = read_contact_section(top.value("contact"));
+  s.integration = read_integration(top.value("integration"));
+  const toml::value& protocol = top.value("protocol");
+  if (!protocol.is_array() || protocol.as_array().empty())
+    top.fail("protocol", "`protocol` must be a non-empty array of tables ([[protocol]])");
+  for (std::size_t i = 0; i < protocol.as_array().size(); ++i)
+    s.protocol.push_back(read_phase(protocol.as_array()[i], i));
+  if (top.has("output")) s.output = read_output(top.value("output"));
+  top.reject_unknown_keys();
+  return s;
+}
+
+}  // namespace mm::sim

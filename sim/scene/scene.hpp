@@ -1,0 +1,64 @@
+#pragma once
+// A scene file (TOML): what to simulate and how. Every key is documented in docs/scene-format.md.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/contact/contact_params.hpp"
+
+namespace mm::sim {
+
+struct ParticleSpec {
+  std::int64_t count = 0;
+  double radius_min = 0.5, radius_max = 1.5;
+  std::string distribution = "uniform";  // radii uniform in [min, max]
+  double density = 2000.0;
+  std::uint64_t seed = 1;
+  double initial_volume_fraction = 0.3;
+  std::string from;  // LAMMPS data file (atom_style sphere) to start from, instead of generating
+};
+
+enum class PhaseKind { compress, decompress, relax };
+
+struct Phase {
+  PhaseKind kind = PhaseKind::relax;
+  std::optional<double> to;             // target volume fraction (compress/decompress)
+  std::optional<double> duration;       // time units
+  std::optional<double> strain_rate;    // |d ln L / dt| per axis (true strain rate)
+  std::optional<double> until_kinetic_energy_below;  // relax: stop early
+  std::optional<double> box_strain_rate;             // raw d ln L/dt, no target (LAMMPS deform trate)
+  std::optional<std::int64_t> steps;                 // with box_strain_rate: fixed step count
+  std::string name() const;
+};
+
+struct IntegrationSpec {
+  std::optional<double> dt;
+  std::optional<double> dt_over_tc;  // fraction of the smallest pair's contact duration
+  double skin = 0.3;                 // Verlet skin (length units)
+  bool force_dt = false;             // accept a dt above the stability limit
+};
+
+struct OutputSpec {
+  std::int64_t observables_every = 1000;  // steps
+  std::int64_t snapshots_every = 0;       // steps; 0: first and last only
+  bool contacts = true;                   // per-contact data in snapshots
+  bool velocities = true;
+};
+
+struct Scene {
+  std::string path;
+  ParticleSpec particles;
+  ContactParams contact;
+  IntegrationSpec integration;
+  std::vector<Phase> protocol;
+  OutputSpec output;
+};
+
+// Reads and checks a scene file; every error names the file, the line and the key.
+Scene read_scene(const std::string& path);
+
+// Contact duration of the linear visco-elastic contact between the two smallest particles.
+double smallest_contact_time(const ContactParams& c, double radius_min, double density);
+
+}  // namespace mm::sim

@@ -1,0 +1,123 @@
+// Scene files: the shipped scenes parse, and bad input is refused naming the key and the line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sim/scene/scene.hpp"
+#include "sim/scene/toml_table.hpp"
+
+using namespace mm::sim;
+
+namespace {
+std::string write_scene(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("mm_scene_" + name + ".toml");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+const char* valid = R"([particles]
+count = 100
+radius_min = 0.5
+radius_max = 1.5
+density = 2000.0
+seed = 3
+initial_volume_fraction = 0.3
+
+[contact]
+k = 1.5e5
+k1_over_k = 0.666
+kc_over_k = 1.0
+gamma_n = 1000.0
+
+[integration]
+dt_over_tc = 0.02
+
+[[protocol]]
+kind = "compress"
+to = 0.5
+duration = 10.0
+)";
+
+std::string error_of(const std::string& name, const std::string& text) {
+  try {
+    read_scene(write_scene(name, text));
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(SceneFile, ShippedScenesParse) {
+  for (const char* name : {"paper.toml", "quick.toml", "lammps-bench.toml"}) {
+    const std::string path = std::string(MM_SOURCE_DIR) + "/data/scenes/" + name;
+    if (std::string(name) == "lammps-bench.toml") {
+      // needs init.data beside it; only check the message names it
+      try {
+        read_scene(path);
+      } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("init.data"), std::string::npos) << e.what();
+      }
+      continue;
+    }
+    const Scene s = read_scene(path);
+    EXPECT_EQ(s.protocol.size(), 4u) << name;
+    EXPECT_DOUBLE_EQ(s.contact.k, 1.5e5);
+  }
+}
+
+TEST(SceneFile, ValidSceneGivesItsValuesAndDefaults) {
+  const Scene s = read_scene(write_scene("valid", valid));
+  EXPECT_EQ(s.particles.count, 100);
+  EXPECT_DOUBLE_EQ(s.contact.kc(), 1.5e5);
+  EXPECT_DOUBLE_EQ(s.contact.phi_f, 0.05);  // documented default
+  EXPECT_FALSE(s.contact.frictional());
+  ASSERT_TRUE(s.integration.dt_over_tc.has_value());
+  EXPECT_EQ(s.protocol[0].kind, PhaseKind::compress);
+}
+
+TEST(SceneFile, UnknownKeyIsRefusedWithItsLine) {
+  std::string text = valid;
+  text.replace(text.find("gamma_n = 1000.0"), 16, "gamma_n = 1000.0\nstiffnes = 3");
+  const std::string e = error_of("unknown", text);
+  EXPECT_NE(e.find("unknown key `stiffnes`"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_unknown.toml:14:"), std::string::npos) << e;
+}
+
+TEST(SceneFile, ImpossibleValuesAreRefusedWithRangeAndLine) {
+  std::string k1 = valid;
+  k1.replace(k1.find("k1_over_k = 0.666"), 17, "k1_over_k = 1.5");
+  std::string e = error_of("k1", k1);
+  EXPECT_NE(e.find("k1_over_k"), std::string::npos) << e;
+  EXPECT_NE(e.find("(0, 1]"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_k1.toml:11:"), std::string::npos) << e;
+
+  std::string radius = valid;
+  radius.replace(radius.find("radius_min = 0.5"), 16, "radius_min = -0.5");
+  e = error_of("radius", radius);
+  EXPECT_NE(e.find("radius_min"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_radius.toml:3:"), std::string::npos) << e;
+
+  std::string target = valid;
+  target.replace(target.find("to = 0.5"), 8, "to = 1.2");
+  e = error_of("target", target);
+  EXPECT_NE(e.find("`to`"), std::string::npos) << e;
+}
+
+TEST(SceneFile, MissingKeysAndTablesAreNamed) {
+  std::string no_density = valid;
+  no_density.erase(no_density.find("density = 2000.0"), 17);
+  EXPECT_NE(error_of("nodensity", no_density).find("missing key `density`"), std::string::npos);
+  std::string no_protocol = valid;
+  no_protocol.erase(no_protocol.find("[[protocol]]"));
+  EXPECT_NE(error_of("noprotocol", no_protocol).find("missing key `protocol`"), std::string::npos);
+  std::string friction = valid;
+  friction.replace(friction.find("gamma_n = 1000.0"), 16, "gamma_n = 1000.0\nmu_s = 0.5");
+  EXPECT_NE(error_of("nokt", friction).find("missing key `kt_over_k`"), std::string::npos);
+}
+
+TEST(SceneFile, SyntaxErrorNamesTheFile) {
+  const std::string e = error_of("syntax", "[particles\ncount = 3\n");
+  EXPECT_NE(e.find("mm_scene_syntax.toml"), std::string::npos) << e;
+}
