@@ -52,17 +52,8 @@ std::string error_of(const std::string& name, const std::string& text) {
 TEST(SceneFile, ShippedScenesParse) {
   for (const char* name : {"paper.toml", "quick.toml", "lammps-bench.toml"}) {
     const std::string path = std::string(MM_SOURCE_DIR) + "/data/scenes/" + name;
-    if (std::string(name) == "lammps-bench.toml") {
-      // needs init.data beside it; only check the message names it
-      try {
-        read_scene(path);
-      } catch (const SceneError& e) {
-        EXPECT_NE(std::string(e.what()).find("init.data"), std::string::npos) << e.what();
-      }
-      continue;
-    }
     const Scene s = read_scene(path);
-    EXPECT_EQ(s.protocol.size(), 4u) << name;
+    EXPECT_EQ(s.protocol.size(), std::string(name) == "lammps-bench.toml" ? 2u : 4u) << name;
     EXPECT_DOUBLE_EQ(s.contact.k, 1.5e5);
   }
 }
