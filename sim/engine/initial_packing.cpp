@@ -1,5 +1,7 @@
 #include "sim/engine/initial_packing.hpp"
 
+#include "coarse/io/h5md_reader.hpp"
+
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
@@ -101,6 +103,51 @@ InitialState read_lammps_data(const std::string& path, bool rotation) {
   }
   if (read != n) fail(fmt::format("the Atoms section ends after {} of {} atoms", read, n));
   return s;
+}
+
+InitialState read_trajectory_state(const std::string& path, bool rotation) {
+  const coarse::H5mdReader reader(path);
+  if (reader.frame_count() == 0) throw std::runtime_error(fmt::format("{}: no frames", path));
+  const coarse::Snapshot snap = reader.read_frame(reader.frame_count() - 1);
+  const coarse::Vec3 l = snap.box.lengths();
+  if (std::abs(l.x() - l.y()) > 1e-9 * l.x() || std::abs(l.x() - l.z()) > 1e-9 * l.x())
+    throw std::runtime_error(fmt::format("{}: the box of the last frame is not a cube", path));
+  const std::size_t n = snap.particles.size();
+  if (snap.particles.radius.size() != n || snap.particles.mass.size() != n)
+    throw std::runtime_error(fmt::format("{}: the trajectory has no radius or mass", path));
+  InitialState s;
+  s.box_length = l.x();
+  Particles& p = s.particles;
+  p.resize(n, rotation);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.id[i] = snap.particles.id.empty() ? static_cast<std::int64_t>(i + 1) : snap.particles.id[i];
+    p.radius[i] = snap.particles.radius[i];
+    p.mass[i] = snap.particles.mass[i];
+    p.inv_mass[i] = 1.0 / p.mass[i];
+    const coarse::Vec3 x = snap.particles.position[i] - snap.box.lo;
+    p.x[i] = x.x();
+    p.y[i] = x.y();
+    p.z[i] = x.z();
+    if (snap.particles.has_velocity()) {
+      p.vx[i] = snap.particles.velocity[i].x();
+      p.vy[i] = snap.particles.velocity[i].y();
+      p.vz[i] = snap.particles.velocity[i].z();
+    }
+    if (rotation) {
+      p.inv_inertia[i] = 1.0 / (0.4 * p.mass[i] * p.radius[i] * p.radius[i]);
+      if (snap.particles.has_angular_velocity()) {
+        p.wx[i] = snap.particles.angular_velocity[i].x();
+        p.wy[i] = snap.particles.angular_velocity[i].y();
+        p.wz[i] = snap.particles.angular_velocity[i].z();
+      }
+    }
+  }
+  return s;
+}
+
+InitialState read_initial_state(const std::string& path, bool rotation) {
+  if (coarse::is_h5md_file(path)) return read_trajectory_state(path, rotation);
+  return read_lammps_data(path, rotation);
 }
 
 }  // namespace mm::sim

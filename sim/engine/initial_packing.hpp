@@ -21,4 +21,10 @@ InitialState random_packing(const ParticleSpec& spec, bool rotation);
 // Reads `id type diameter density x y z` atoms of a cubic periodic LAMMPS data file.
 InitialState read_lammps_data(const std::string& path, bool rotation);
 
+// The last frame of one of our trajectories (H5MD): positions, radii, masses, velocities.
+InitialState read_trajectory_state(const std::string& path, bool rotation);
+
+// Either of the above, chosen by the file's content.
+InitialState read_initial_state(const std::string& path, bool rotation);
+
 }  // namespace mm::sim

@@ -138,7 +138,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const bool rotation = scene.contact.frictional();
   InitialState init = scene.particles.from.empty()
                           ? random_packing(scene.particles, rotation)
-                          : read_lammps_data(scene.particles.from, rotation);
+                          : read_initial_state(scene.particles.from, rotation);
   double radius_min = init.particles.radius.empty() ? 1.0 : init.particles.radius[0];
   double density = 0.0;
   for (std::size_t i = 0; i < init.particles.size(); ++i) {

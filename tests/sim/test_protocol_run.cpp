@@ -137,3 +137,23 @@ TEST(ProtocolRun, SameSeedSameTrajectoryAndExistingOutputIsNotOverwritten) {
   EXPECT_EQ(sa.str(), sb.str());
   EXPECT_THROW(run_scene(scene, {a.string(), false, false}), std::runtime_error);
 }
+
+TEST(ProtocolRun, AContinuedRunStartsFromTheLastFrameOfATrajectory) {
+  Scene first = small_scene(0.5);
+  first.protocol.resize(1);
+  const auto a = std::filesystem::temp_directory_path() / "mm_continue_a";
+  const auto b = std::filesystem::temp_directory_path() / "mm_continue_b";
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+  run_scene(first, {a.string(), false, false});
+  Scene second = first;
+  second.particles.from = (a / "trajectory.h5").string();
+  Phase relax;
+  relax.kind = PhaseKind::relax;
+  relax.duration = 0.0037 * 10;
+  second.protocol = {relax};
+  run_scene(second, {b.string(), false, false});
+  const auto rows = read_csv((b / "observables.csv").string());
+  ASSERT_FALSE(rows.empty());
+  EXPECT_NEAR(std::stod(rows.front().at("nu")), 0.55, 1e-10);  // CSV keeps 12 digits
+}

@@ -58,6 +58,18 @@ TEST(SceneFile, ShippedScenesParse) {
   }
 }
 
+TEST(SceneFile, TheSweepOfThePaperParses) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(MM_SOURCE_DIR) + "/data/scenes/sweep")) {
+    if (entry.path().extension() != ".toml") continue;
+    const Scene s = read_scene(entry.path().string());
+    EXPECT_EQ(s.particles.count, 5000);
+    EXPECT_TRUE(s.contact.mu_s == 0.0 || s.contact.mu_s == 0.5);
+    ++files;
+  }
+  EXPECT_EQ(files, 12);
+}
+
 TEST(SceneFile, ValidSceneGivesItsValuesAndDefaults) {
   const Scene s = read_scene(write_scene("valid", valid));
   EXPECT_EQ(s.particles.count, 100);
