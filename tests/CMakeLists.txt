@@ -16,7 +16,9 @@ function(mm_add_test_program part)
     MM_SHARED_DIR="${MM_SHARED_DIR}"
     MM_BINARY="${PROJECT_BINARY_DIR}/micromacro"
     MM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${part})
+  # ctest runs tests side by side: one OpenMP thread each (the threading test sets its own).
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${part} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 endfunction()
 
 mm_add_test_program(sim mm_sim mm_sim_cli)

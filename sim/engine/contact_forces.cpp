@@ -1,6 +1,8 @@
 #include "sim/engine/contact_forces.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <omp.h>
 
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
@@ -15,25 +17,35 @@ inline double wrap(double d, double L, double half) {
   return d;
 }
 
+// Where one thread accumulates forces: its own arrays, so the half list needs no atomics.
+struct ForceTarget {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  std::uint32_t* count;  // per-particle contact counts, or null
+};
+
+struct ThreadSums {
+  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
+  double virial_trace = 0.0, elastic_energy = 0.0;
+  std::size_t contacts = 0;
+};
+
+// Rows [row_begin, row_end) of the half list. History entries belong to their row, so threads
+// working on different rows never write the same entry.
 template <bool Friction, bool Plastic>
-ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
-                     const ContactParams& params, const ForceLoopOptions& o) {
-  const std::size_t n = p.size();
+void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, NeighborList& list,
+                const PeriodicCube& box, const ContactParams& params, const ForceLoopOptions& o,
+                const ForceTarget& out, ThreadSums& sums, std::vector<ContactRecord>* records) {
   const double L = box.length, half = 0.5 * L;
   const double gamma_n = params.gamma_n;
   const TangentialLaw tangential(params);
   const double k2hat = params.k2hat();
   const double arm_shift = params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0;
-  ForceSums sums;
-  double virial_trace = 0.0;
-  if (o.contact_count) o.contact_count->assign(n, 0);
-  if (o.records) o.records->clear();
 
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = row_begin; i < row_end; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ai = p.radius[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-    const std::uint32_t row_end = list.start[i + 1];
-    for (std::uint32_t k = list.start[i]; k < row_end; ++k) {
+    const std::uint32_t k_end = list.start[i + 1];
+    for (std::uint32_t k = list.start[i]; k < k_end; ++k) {
       const std::uint32_t j = list.j[k];
       const double dx = wrap(xi - p.x[j], L, half);
       const double dy = wrap(yi - p.y[j], L, half);
@@ -72,7 +84,6 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
       if constexpr (Friction) {
-        const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;  // centre to contact point
         const Vec3 wi(p.wx[i], p.wy[i], p.wz[i]), wj(p.wx[j], p.wy[j], p.wz[j]);
         const double vi_arm = ai - arm_shift * delta, vj_arm = aj - arm_shift * delta;
         const Vec3 v_rel = dv - (vi_arm * wi + vj_arm * wj).cross(nrm);
@@ -87,49 +98,120 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         force += f_t;
         if (o.elastic_energy) sums.elastic_energy += 0.5 * tangential.kt * spring.squaredNorm();
         // Torques about each centre: both contact arms point against the tangential force.
+        const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;
         const Vec3 nxf = nrm.cross(f_t);
         txi -= li * nxf.x();
         tyi -= li * nxf.y();
         tzi -= li * nxf.z();
-        p.tx[j] -= lj * nxf.x();
-        p.ty[j] -= lj * nxf.y();
-        p.tz[j] -= lj * nxf.z();
+        out.tx[j] -= lj * nxf.x();
+        out.ty[j] -= lj * nxf.y();
+        out.tz[j] -= lj * nxf.z();
       }
       fxi += force.x();
       fyi += force.y();
       fzi += force.z();
-      p.fx[j] -= force.x();
-      p.fy[j] -= force.y();
-      p.fz[j] -= force.z();
+      out.fx[j] -= force.x();
+      out.fy[j] -= force.y();
+      out.fz[j] -= force.z();
       ++sums.contacts;
-      if (o.full_virial) {
-        const Vec3 l(dx, dy, dz);
-        sums.virial += force * l.transpose();
-      } else {
-        virial_trace += force.x() * dx + force.y() * dy + force.z() * dz;
+      if (o.full_virial) sums.virial += force * Vec3(dx, dy, dz).transpose();
+      else sums.virial_trace += force.x() * dx + force.y() * dy + force.z() * dz;
+      if (out.count) {
+        ++out.count[i];
+        ++out.count[j];
       }
-      if (o.contact_count) {
-        ++(*o.contact_count)[i];
-        ++(*o.contact_count)[j];
-      }
-      if (o.records) {
+      if (records) {
         const Vec3 fn_vec = f_n * nrm;
-        o.records->push_back({static_cast<std::uint32_t>(i), j, {dx, dy, dz},
-                              {fn_vec.x(), fn_vec.y(), fn_vec.z()}, {f_t.x(), f_t.y(), f_t.z()},
-                              delta, dmax});
+        records->push_back({static_cast<std::uint32_t>(i), j, {dx, dy, dz},
+                            {fn_vec.x(), fn_vec.y(), fn_vec.z()}, {f_t.x(), f_t.y(), f_t.z()},
+                            delta, dmax});
       }
     }
-    p.fx[i] += fxi;
-    p.fy[i] += fyi;
-    p.fz[i] += fzi;
+    out.fx[i] += fxi;
+    out.fy[i] += fyi;
+    out.fz[i] += fzi;
     if constexpr (Friction) {
-      p.tx[i] += txi;
-      p.ty[i] += tyi;
-      p.tz[i] += tzi;
+      out.tx[i] += txi;
+      out.ty[i] += tyi;
+      out.tz[i] += tzi;
     }
   }
-  if (!o.full_virial) sums.virial.diagonal().setConstant(virial_trace / 3.0);
-  return sums;
+}
+
+// Splits the rows so that every thread gets about the same number of list entries.
+std::size_t row_split(const NeighborList& list, std::size_t part, std::size_t parts) {
+  const std::size_t n = list.rows();
+  if (part == 0) return 0;
+  if (part >= parts) return n;
+  const std::uint32_t target = static_cast<std::uint32_t>(
+      static_cast<double>(list.start[n]) * static_cast<double>(part) / static_cast<double>(parts));
+  return static_cast<std::size_t>(std::lower_bound(list.start.begin(), list.start.end() - 1, target) -
+                                  list.start.begin());
+}
+
+template <bool Friction, bool Plastic>
+ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
+                     const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
+  const std::size_t n = p.size();
+  // Threads pay only for systems big enough to amortise the reduction.
+  const int threads = n >= 2000 ? std::max(1, omp_get_max_threads()) : 1;
+  if (o.contact_count) o.contact_count->assign(n, 0);
+  if (o.records) o.records->clear();
+  std::vector<ThreadSums> sums(threads);
+  if (threads == 1) {
+    const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
+                          p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
+    force_rows<Friction, Plastic>(0, n, p, list, box, params, o, out, sums[0], o.records);
+  } else {
+    const int arrays = Friction ? 6 : 3;
+    ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
+    ws.counts.resize(o.contact_count ? static_cast<std::size_t>(threads) * n : 0);
+    ws.records.resize(threads);
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      double* base = ws.buffer.data() + static_cast<std::size_t>(t) * arrays * n;
+      std::fill(base, base + arrays * n, 0.0);
+      std::uint32_t* count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
+      if (count) std::fill(count, count + n, 0u);
+      const ForceTarget out{base, base + n, base + 2 * n, Friction ? base + 3 * n : nullptr,
+                            Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
+      std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
+      if (rec) rec->clear();
+      force_rows<Friction, Plastic>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
+                                    list, box, params, o, out, sums[t], rec);
+#pragma omp barrier
+      // Reduction over threads, in a fixed order: same thread count, same result.
+      double* targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
+                            Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
+                            Friction ? p.tz.data() : nullptr};
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < arrays; ++a) {
+          double s = 0.0;
+          for (int u = 0; u < threads; ++u) s += ws.buffer[(static_cast<std::size_t>(u) * arrays + a) * n + i];
+          targets[a][i] += s;
+        }
+        if (o.contact_count) {
+          std::uint32_t c = 0;
+          for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
+          (*o.contact_count)[i] = c;
+        }
+      }
+    }
+    if (o.records)
+      for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
+  }
+  ForceSums total;
+  double trace = 0.0;
+  for (const ThreadSums& s : sums) {
+    total.virial += s.virial;
+    trace += s.virial_trace;
+    total.contacts += s.contacts;
+    total.elastic_energy += s.elastic_energy;
+  }
+  if (!o.full_virial) total.virial.diagonal().setConstant(trace / 3.0);
+  return total;
 }
 
 void add_background_damping(Particles& p, const ContactParams& params) {
@@ -151,20 +233,16 @@ void add_background_damping(Particles& p, const ContactParams& params) {
 }  // namespace
 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
-                         const ContactParams& params, const ForceLoopOptions& options) {
-  std::fill(p.fx.begin(), p.fx.end(), 0.0);
-  std::fill(p.fy.begin(), p.fy.end(), 0.0);
-  std::fill(p.fz.begin(), p.fz.end(), 0.0);
-  std::fill(p.tx.begin(), p.tx.end(), 0.0);
-  std::fill(p.ty.begin(), p.ty.end(), 0.0);
-  std::fill(p.tz.begin(), p.tz.end(), 0.0);
+                         const ContactParams& params, const ForceLoopOptions& options,
+                         ForceWorkspace& workspace) {
+  for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
   const bool plastic = params.k1_over_k < 1.0 && params.phi_f > 0.0;
   const bool friction = params.frictional();
   ForceSums sums;
-  if (friction && plastic) sums = force_loop<true, true>(p, list, box, params, options);
-  else if (friction) sums = force_loop<true, false>(p, list, box, params, options);
-  else if (plastic) sums = force_loop<false, true>(p, list, box, params, options);
-  else sums = force_loop<false, false>(p, list, box, params, options);
+  if (friction && plastic) sums = force_loop<true, true>(p, list, box, params, options, workspace);
+  else if (friction) sums = force_loop<true, false>(p, list, box, params, options, workspace);
+  else if (plastic) sums = force_loop<false, true>(p, list, box, params, options, workspace);
+  else sums = force_loop<false, false>(p, list, box, params, options, workspace);
   add_background_damping(p, params);
   return sums;
 }

@@ -37,8 +37,19 @@ struct ForceLoopOptions {
   bool elastic_energy = false;
 };
 
-// Zeroes forces (and torques) and adds contact and background-damping forces.
+// Per-thread scratch of the force loop, kept between steps so the loop never allocates.
+struct ForceWorkspace {
+  std::vector<double> buffer;          // threads x (3 or 6) x N force/torque arrays
+  std::vector<std::uint32_t> counts;   // threads x N contact counts
+  std::vector<std::vector<ContactRecord>> records;
+};
+
+// Zeroes forces (and torques) and adds contact and background-damping forces. With OpenMP
+// (OMP_NUM_THREADS) rows of the half list are split between threads, each accumulating into its
+// own arrays, reduced in a fixed order: results depend on the thread count only through the
+// order of floating-point sums.
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
-                         const ContactParams& params, const ForceLoopOptions& options);
+                         const ContactParams& params, const ForceLoopOptions& options,
+                         ForceWorkspace& workspace);
 
 }  // namespace mm::sim

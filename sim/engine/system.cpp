@@ -107,7 +107,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
   o.contact_count = measure ? &counts_ : nullptr;
   o.records = records;
   o.elastic_energy = measure;
-  sums_ = compute_forces(p_, list_, box_, params_, o);
+  sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
 }
 
 void System::step(bool measure, std::vector<ContactRecord>* records) {

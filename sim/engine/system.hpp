@@ -65,6 +65,7 @@ class System {
   double particle_volume_ = 0.0;
   double deformation_work_ = 0.0;
   ForceSums sums_;
+  ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;
 };
 
