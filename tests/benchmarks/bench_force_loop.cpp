@@ -1,0 +1,43 @@
+// Google Benchmark: one step of the engine (force loop + integration) on random packings, for
+// frictionless/frictional and elastic/plastic laws. Report medians: --benchmark_repetitions=5.
+#include <benchmark/benchmark.h>
+
+#include "sim/engine/initial_packing.hpp"
+#include "sim/engine/system.hpp"
+
+using namespace mm::sim;
+
+namespace {
+System make_system(std::int64_t n, double mu, double k1_over_k) {
+  ParticleSpec spec;
+  spec.count = n;
+  spec.initial_volume_fraction = 0.45;  // random positions: about 3 contacts per particle
+  ContactParams params;
+  params.mu_s = params.mu_d = mu;
+  params.k1_over_k = k1_over_k;
+  params.kc_over_k = 1.0;
+  InitialState init = random_packing(spec, params.frictional());
+  System s(std::move(init.particles), init.box_length, params, 1e-4, 0.3);
+  for (int i = 0; i < 20; ++i) s.step();
+  return s;
+}
+
+void BM_Step(benchmark::State& state) {
+  const double mu = state.range(1) ? 0.5 : 0.0;
+  const double k1 = state.range(2) ? 0.666 : 1.0;
+  System s = make_system(state.range(0), mu, k1);
+  for (auto _ : state) s.step();
+  // seconds per particle-step (shown with an SI prefix, e.g. 150n = 150 ns)
+  state.counters["per_particle_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * state.range(0)),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+}  // namespace
+
+BENCHMARK(BM_Step)
+    ->ArgNames({"N", "friction", "plastic"})
+    ->Args({5000, 0, 0})->Args({5000, 0, 1})->Args({5000, 1, 0})->Args({5000, 1, 1})
+    ->Args({50000, 1, 1})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Full 52000-step comparison of the shared benchmark scene with LAMMPS (pair granular), and the
+# speed ratio against LAMMPS gran/hooke/history, measured alternately. Needs `lmp` (Debian lammps).
+# Usage: tests/benchmarks/lammps_crosscheck.sh [BUILD_DIR] [REPEATS]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
+build="$(cd "${1:-$root/build}" && pwd)"; repeats="${2:-3}"
+shared="$root/../shared/peers/lammps"
+work="$(mktemp -d)"; cd "$work"
+cp "$root/tests/data/lammps-bench/init.data" .
+sed "s#../../tests/data/lammps-bench/init.data#$work/init.data#; s/observables_every = 500/observables_every = 2000/" \
+  "$root/data/scenes/lammps-bench.toml" > bench.toml
+for r in $(seq "$repeats"); do
+  /usr/bin/time -f "%e" -o lmp_granhooke_$r.time lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
+  OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
+  OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
+done
+lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
+/usr/bin/python3 - "$repeats" <<'PY'
+import csv, statistics, sys, re
+n = int(sys.argv[1])
+def loop_times(path):  # LAMMPS "Loop time of X on 1 procs for N steps"
+    return [float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(path).read())]
+lmp = [sum(loop_times(f"lmp_granhooke_{r}.log")) for r in range(1, n + 1)]
+mm1 = [float(open(f"mm1_{r}.time").read()) for r in range(1, n + 1)]
+mm2 = [float(open(f"mm2_{r}.time").read()) for r in range(1, n + 1)]
+print(f"median wall time over {n} alternating runs (52000 steps, 5000 particles):")
+print(f"  LAMMPS gran/hooke/history (loop time): {statistics.median(lmp):.1f} s")
+print(f"  micromacro, 1 thread: {statistics.median(mm1):.1f} s  -> {statistics.median(lmp)/statistics.median(mm1):.2f} x LAMMPS")
+print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread")
+press = {}
+txt = open("lmp_granular.log").read().splitlines()
+table = False
+for line in txt:
+    if line.startswith("Step"): table = True; continue
+    if line.startswith("Loop time"): table = False
+    if table:
+        f = line.split()
+        if len(f) >= 4 and f[0].isdigit(): press[int(f[0])] = float(f[3])
+rows = {int(r["step"]): float(r["p"]) for r in csv.DictReader(open("mm1_1/observables.csv"))}
+print("step  LAMMPS(pair granular)  micromacro  relative")
+for s in sorted(press):
+    if s in rows and s > 0:
+        print(f"{s:6d} {press[s]:14.6g} {rows[s]:12.6g} {rows[s]/press[s]-1:+.2e}")
+PY
+echo "work folder: $work"
