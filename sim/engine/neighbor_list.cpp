@@ -27,7 +27,7 @@ bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) co
     const double dx = wrap_delta(p.x[i] - x_ref_[i] * L, L, half);
     const double dy = wrap_delta(p.y[i] - y_ref_[i] * L, L, half);
     const double dz = wrap_delta(p.z[i] - z_ref_[i] * L, L, half);
-    if (dx * dx + dy * dy + dz * dz > allowed2) return true;
+    if (!(dx * dx + dy * dy + dz * dz <= allowed2)) return true;  // also NaN: the build reports it
   }
   return false;
 }

@@ -1,6 +1,7 @@
 #include "sim/engine/scene_runner.hpp"
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +22,24 @@ namespace mm::sim {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// SIGINT/SIGTERM ask the run to stop after the current step; the run then writes what it has.
+volatile std::sig_atomic_t stop_requested = 0;
+extern "C" void request_stop(int) { stop_requested = 1; }
+
+struct StopSignals {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  StopSignals() {
+    stop_requested = 0;
+    old_int = std::signal(SIGINT, request_stop);
+    old_term = std::signal(SIGTERM, request_stop);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
+};
 
 struct PhasePlan {
   std::int64_t steps = 0;
@@ -179,11 +198,13 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   write_observables(0, scene.protocol.front().name());
   write_snapshot();
 
+  const StopSignals signals;
+  bool interrupted = false;
   const auto start = Clock::now();
   std::int64_t steps_done = 0;
   const std::int64_t obs_every = scene.output.observables_every;
   const std::int64_t snap_every = scene.output.snapshots_every;
-  for (std::size_t ph = 0; ph < scene.protocol.size(); ++ph) {
+  for (std::size_t ph = 0; ph < scene.protocol.size() && !interrupted; ++ph) {
     const Phase& phase = scene.protocol[ph];
     const PhasePlan plan = plan_phase(phase, system);
     system.set_strain_rate(plan.strain_rate);
@@ -212,6 +233,16 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       }
       if (snap) write_snapshot();
       progress.update(system, kind, k, plan.steps, p_star, steps_done);
+      if (stop_requested) {
+        interrupted = true;
+        if (!snap) {  // the state at the stop, complete with contacts
+          system.step(true, &records);
+          ++steps_done;
+          write_observables(ph, kind);
+          write_snapshot();
+        }
+        break;
+      }
     }
   }
   system.set_strain_rate(0.0);
@@ -222,6 +253,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   summary.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.final_volume_fraction = system.volume_fraction();
   summary.neighbor_builds = system.neighbor_list().builds();
+  summary.interrupted = interrupted;
   return summary;
 }
 

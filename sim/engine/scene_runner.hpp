@@ -17,6 +17,7 @@ struct RunSummary {
   double wall_seconds = 0.0;
   double final_volume_fraction = 0.0;
   std::size_t neighbor_builds = 0;
+  bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a final snapshot
 };
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options);

@@ -1,6 +1,7 @@
 #include "sim/engine/system.hpp"
 
 #include <cmath>
+#include <fmt/format.h>
 #include <numbers>
 #include <stdexcept>
 
@@ -99,8 +100,46 @@ void System::drift() {
   }
 }
 
+std::string System::describe_particle(std::size_t i) const {
+  std::string s = fmt::format("particle id {} (index {}): x = ({}, {}, {}), v = ({}, {}, {}), f = ({}, {}, {}), radius {}",
+                              p_.id[i], i, p_.x[i], p_.y[i], p_.z[i], p_.vx[i], p_.vy[i], p_.vz[i],
+                              p_.fx[i], p_.fy[i], p_.fz[i], p_.radius[i]);
+  // its contacts, as the list and the history hold them
+  const double L = box_.length;
+  for (std::size_t a = 0; a + 1 < list_.start.size(); ++a)
+    for (std::uint32_t k = list_.start[a]; k < list_.start[a + 1]; ++k) {
+      const std::size_t b = list_.j[k];
+      if (a != i && b != i) continue;
+      const std::size_t other = a == i ? b : a;
+      double d2 = 0.0;
+      for (const auto* c : {&p_.x, &p_.y, &p_.z}) {
+        double d = (*c)[i] - (*c)[other];
+        d -= L * std::nearbyint(d / L);
+        d2 += d * d;
+      }
+      const double overlap = p_.radius[i] + p_.radius[other] - std::sqrt(d2);
+      if (!(overlap <= 0.0))
+        s += fmt::format("\n  contact with id {}: overlap {}, delta_max {}", p_.id[other], overlap,
+                         list_.delta_max.empty() ? 0.0 : list_.delta_max[k]);
+    }
+  return s;
+}
+
+void System::check_finite() const {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double sum = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.fx[i] +
+                       p_.fy[i] + p_.fz[i];
+    if (!std::isfinite(sum))
+      throw NumericalError(fmt::format("non-finite state at step {} (time {}): {}", step_, time_,
+                                       describe_particle(i)));
+  }
+}
+
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) {
-  if (list_.needs_rebuild(p_, box_)) list_.build(p_, box_);
+  if (list_.needs_rebuild(p_, box_)) {
+    check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
+    list_.build(p_, box_);
+  }
   ForceLoopOptions o;
   o.dt = dt_;
   o.full_virial = measure;
@@ -108,6 +147,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
   o.records = records;
   o.elastic_energy = measure;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
+  if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
 
 void System::step(bool measure, std::vector<ContactRecord>* records) {

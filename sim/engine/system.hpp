@@ -9,6 +9,8 @@
 //   5. half kick.
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
@@ -17,6 +19,11 @@
 #include "sim/engine/particles.hpp"
 
 namespace mm::sim {
+
+// A NaN or infinity in the state: the message names the step, the particle and its contacts.
+struct NumericalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 class System {
  public:
@@ -53,6 +60,9 @@ class System {
   void kick();
   void drift();
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records);
+  // Throws NumericalError if any particle's state is not finite.
+  void check_finite() const;
+  std::string describe_particle(std::size_t i) const;
 
   Particles p_;
   PeriodicCube box_;

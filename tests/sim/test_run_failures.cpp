@@ -1,0 +1,78 @@
+// Runs that go wrong stop loudly and keep what they wrote: a NaN stops the run with a diagnostic,
+// SIGTERM stops it after writing a final, complete snapshot.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "coarse/io/h5md_reader.hpp"
+#include "sim/engine/initial_packing.hpp"
+#include "sim/engine/scene_runner.hpp"
+#include "sim/engine/system.hpp"
+
+using namespace mm::sim;
+
+TEST(RunFailures, ANanStopsTheRunNamingTheStepTheParticleAndItsContacts) {
+  ParticleSpec spec;
+  spec.count = 200;
+  spec.initial_volume_fraction = 0.5;
+  ContactParams params;
+  InitialState init = random_packing(spec, true);
+  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
+  s.step();
+  s.particles().vx[17] = std::nan("");
+  try {
+    for (int i = 0; i < 10; ++i) s.step();
+    FAIL() << "no error";
+  } catch (const NumericalError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("step 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("particle id 18"), std::string::npos) << m;
+  }
+}
+
+TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) {
+  Scene scene;
+  scene.path = "sigterm";
+  scene.particles.count = 400;
+  scene.contact.kc_over_k = 1.0;
+  scene.integration.dt = 0.0037;
+  Phase c;
+  c.kind = PhaseKind::compress;
+  c.to = 0.6;
+  c.duration = 1e4;  // far longer than the test waits
+  scene.protocol = {c};
+  scene.output.observables_every = 500;
+  scene.output.snapshots_every = 20000;
+  const auto dir = std::filesystem::temp_directory_path() / "mm_sigterm";
+  std::filesystem::remove_all(dir);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      const RunSummary s = run_scene(scene, {dir.string(), false, false});
+      _exit(s.interrupted ? 42 : 1);
+    } catch (...) {
+      _exit(2);
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 42);
+  const mm::coarse::H5mdReader reader((dir / "trajectory.h5").string());
+  ASSERT_GE(reader.frame_count(), 2u);
+  const mm::coarse::Snapshot last = reader.read_frame(reader.frame_count() - 1);
+  EXPECT_GT(last.step, 1);
+  ASSERT_TRUE(last.contacts.has_value());
+  const auto steps = reader.read_observable("p").step;
+  ASSERT_FALSE(steps.empty());
+  EXPECT_EQ(steps.back(), last.step);
+}
