@@ -1,0 +1,78 @@
+#include "analysis/cli/jam_command.hpp"
+
+#include <fmt/format.h>
+#include <memory>
+#include <sstream>
+
+#include "analysis/jamming/fit_report.hpp"
+#include "analysis/jamming/jam_analysis.hpp"
+
+namespace mm::analysis {
+
+namespace {
+
+struct JamCommandOptions {
+  JamOptions jam;
+  std::string branch = "compression";
+  std::string window;  // "LO,HI"
+  long phase = -1;
+};
+
+FitWindow parse_window(const std::string& text) {
+  std::istringstream in(text);
+  double lo = 0, hi = 0;
+  char comma = 0;
+  if (!(in >> lo >> comma >> hi) || comma != ',' || !(lo < hi) || !in.eof())
+    throw std::invalid_argument(fmt::format("--window `{}`: expected LO,HI with LO < HI", text));
+  return {lo, hi};
+}
+
+void run_jam_command(JamCommandOptions& o) {
+  o.jam.branch = parse_branch(o.branch);
+  if (!o.window.empty()) o.jam.fit.window = parse_window(o.window);
+  if (o.phase >= 0) o.jam.phase = o.phase;
+  const JamReport report = run_jam(o.jam);
+  fmt::print("{}: {} branch, {} rows (split by {}), nu {:.4f}-{:.4f}\n", o.jam.input,
+             branch_name(o.jam.branch), report.rows, report.split_method, report.nu_min,
+             report.nu_max);
+  if (report.segments > 1)
+    fmt::print("note: the branch has {} separate segments (a cyclic protocol?); select one with "
+               "--phase\n", report.segments);
+  for (const auto& e : report.estimates) fmt::print("{}\n", summary_line(e));
+  fmt::print("wrote {}\n", o.jam.out);
+}
+
+}  // namespace
+
+void add_jam_command(CLI::App& app) {
+  auto opts = std::make_shared<JamCommandOptions>();
+  JamOptions& j = opts->jam;
+  CLI::App* sub = app.add_subcommand(
+      "jam", "Jamming density phi_J from a curve P*(nu), C*(nu): onset, law fits, joint fit");
+  sub->add_option("input", j.input, "CSV with a header of column names (e.g. observables.csv)")
+      ->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", j.out, "Output JSON with every estimator")->required();
+  sub->add_option("--phi", j.phi_column, "Column of the volume fraction")->capture_default_str();
+  sub->add_option("--p", j.p_column, "Column of the pressure P*")->capture_default_str();
+  sub->add_option("--c", j.c_column, "Column of the coordination number")->capture_default_str();
+  sub->add_option("--branch", opts->branch, "compression or decompression")
+      ->check(CLI::IsMember({"compression", "decompression"}))->capture_default_str();
+  sub->add_option("--method", j.method, "onset, pressure, coordination, joint or all")
+      ->check(CLI::IsMember({"onset", "pressure", "coordination", "joint", "all"}))
+      ->capture_default_str();
+  sub->add_option("--bootstrap", j.fit.bootstrap, "Residual-bootstrap resamples (0: none)")
+      ->check(CLI::Range(0, 100000))->capture_default_str();
+  sub->add_option("--seed", j.fit.seed, "Seed of the bootstrap")->capture_default_str();
+  sub->add_option("--window", opts->window, "Fit window LO,HI in nu (default: onset to onset + width)");
+  sub->add_option("--window-width", j.fit.window_width, "Width of the default fit window")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--phase", opts->phase, "Use only the rows of this phase index (column `phase`)");
+  sub->add_option("--floor-fraction", j.onset.floor_fraction,
+                  "Lowest-nu fraction of the points that sets the noise floor")
+      ->check(CLI::Range(0.01, 0.9))->capture_default_str();
+  sub->add_option("--floor-k", j.onset.floor_k, "Noise floor = median + k * MAD")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  sub->callback([opts] { run_jam_command(*opts); });
+}
+
+}  // namespace mm::analysis

@@ -1,0 +1,133 @@
+#include "analysis/jamming/jam_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <numeric>
+#include <stdexcept>
+
+#include "analysis/jamming/fit_report.hpp"
+#include "analysis/jamming/jamming_fits.hpp"
+#include "analysis/jamming/pressure_onset.hpp"
+
+namespace mm::analysis {
+
+namespace {
+
+bool wants(const std::string& method, const char* name) { return method == "all" || method == name; }
+
+JammingEstimate failed(const char* name, const char* label, std::string message) {
+  JammingEstimate e;
+  e.name = name;
+  e.label = label;
+  e.message = std::move(message);
+  return e;
+}
+
+}  // namespace
+
+JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport& report) {
+  const auto& nu = table.numbers(o.phi_column);
+  const auto& p = table.numbers(o.p_column);
+  const bool need_c = o.method == "coordination" || o.method == "joint";
+  const std::vector<double>* c = nullptr;
+  if (table.has(o.c_column) || need_c) c = &table.numbers(o.c_column);
+  const BranchSplit split = split_branches(table, o.phi_column, o.kind_column);
+  report.split_method = split.method;
+  std::vector<std::size_t> rows = split.rows(o.branch);
+  if (o.phase) {
+    const auto& phase = table.numbers(o.phase_column);
+    std::erase_if(rows, [&](std::size_t r) { return phase[r] != static_cast<double>(*o.phase); });
+  }
+  report.segments = static_cast<int>(contiguous_runs(rows).size());
+  std::erase_if(rows, [&](std::size_t r) { return !std::isfinite(nu[r]) || !std::isfinite(p[r]); });
+  std::stable_sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return nu[a] < nu[b]; });
+  JammingCurve curve;
+  for (std::size_t r : rows) {
+    curve.nu.push_back(nu[r]);
+    curve.p.push_back(p[r]);
+    if (c) curve.c.push_back((*c)[r]);
+  }
+  report.rows = static_cast<int>(rows.size());
+  if (!rows.empty()) {
+    report.nu_min = curve.nu.front();
+    report.nu_max = curve.nu.back();
+  }
+  return curve;
+}
+
+std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const std::string& method,
+                                              const OnsetOptions& onset_options,
+                                              const FitOptions& fit) {
+  static const char* kMethods[] = {"onset", "pressure", "coordination", "joint", "all"};
+  if (std::find_if(std::begin(kMethods), std::end(kMethods),
+                   [&](const char* m) { return method == m; }) == std::end(kMethods))
+    throw std::invalid_argument(fmt::format(
+        "method `{}`: expected onset, pressure, coordination, joint or all", method));
+  std::vector<JammingEstimate> out;
+  const JammingEstimate onset = pressure_onset(curve, onset_options);
+  out.push_back(onset);
+  if (method == "onset") return out;
+
+  const bool user_window = std::isfinite(fit.window.lo) && std::isfinite(fit.window.hi);
+  const double anchor = user_window ? fit.window.lo : onset.phi_j;
+  if (!std::isfinite(anchor)) {
+    const std::string why = "no fit window: the pressure onset failed (" + onset.message +
+                            "); give the window explicitly";
+    if (wants(method, "pressure") || method == "joint") out.push_back(failed("pressure", "pressure fit", why));
+    if (wants(method, "coordination") || method == "joint")
+      out.push_back(failed("coordination", "coordination fit", why));
+    if (wants(method, "joint")) out.push_back(failed("joint", "joint fit", why));
+    return out;
+  }
+  const FitWindow window = user_window ? fit.window : FitWindow{anchor, anchor + fit.window_width};
+  const double start = std::isfinite(onset.phi_j) ? onset.phi_j : anchor;
+  const bool have_c = !curve.c.empty();
+  const int nb = fit.bootstrap;
+
+  JammingEstimate pressure, coordination;
+  if (wants(method, "pressure") || method == "joint") {
+    pressure = fit_pressure_law(curve, window, start, nb, fit.seed);
+    add_window_variants(pressure, anchor, fit, [&](FitWindow w) {
+      return fit_pressure_law(curve, w, start, 0, fit.seed);
+    });
+    out.push_back(pressure);
+  }
+  if (wants(method, "coordination") || method == "joint") {
+    if (!have_c) {
+      coordination = failed("coordination", "coordination fit", "the input has no coordination column");
+    } else {
+      coordination = fit_coordination_law(curve, window, start, nb, fit.seed);
+      add_window_variants(coordination, anchor, fit, [&](FitWindow w) {
+        return fit_coordination_law(curve, w, start, 0, fit.seed);
+      });
+    }
+    out.push_back(coordination);
+  }
+  if (wants(method, "joint")) {
+    JammingEstimate joint = fit_joint_laws(curve, window, pressure, coordination, nb, fit.seed);
+    if (joint.ok)
+      add_window_variants(joint, anchor, fit, [&](FitWindow w) {
+        const JammingEstimate p = fit_pressure_law(curve, w, start, 0, fit.seed);
+        const JammingEstimate c = fit_coordination_law(curve, w, start, 0, fit.seed);
+        return fit_joint_laws(curve, w, p, c, 0, fit.seed);
+      });
+    out.push_back(joint);
+  }
+  return out;
+}
+
+JamReport run_jam(const JamOptions& options) {
+  JamReport report;
+  report.options = options;
+  const CsvTable table = CsvTable::read(options.input);
+  const JammingCurve curve = branch_curve(table, options, report);
+  if (curve.nu.empty())
+    throw std::runtime_error(fmt::format("{}: no rows on the {} branch (split by {})", options.input,
+                                         branch_name(options.branch), report.split_method));
+  report.estimates = estimate_jamming(curve, options.method, options.onset, options.fit);
+  if (!options.out.empty()) write_fit_report(report, options.out);
+  return report;
+}
+
+}  // namespace mm::analysis

@@ -1,0 +1,270 @@
+#include "analysis/jamming/jamming_fits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "analysis/jamming/jamming_laws.hpp"
+#include "analysis/jamming/least_squares.hpp"
+
+namespace mm::analysis {
+
+namespace {
+
+// Points of the window with finite values in `y`.
+struct WindowData {
+  std::vector<double> nu, y;
+};
+
+WindowData window_points(const std::vector<double>& nu, const std::vector<double>& y, FitWindow w) {
+  WindowData d;
+  for (std::size_t i = 0; i < nu.size() && i < y.size(); ++i)
+    if (nu[i] >= w.lo && nu[i] <= w.hi && std::isfinite(y[i])) {
+      d.nu.push_back(nu[i]);
+      d.y.push_back(y[i]);
+    }
+  return d;
+}
+
+Eigen::VectorXd as_vector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// The candidates phi_J for the profile search that seeds the optimiser: the start value and a
+// grid from 0.03 below the window to 0.005 into it.
+std::vector<double> phi_candidates(double lo, double phi_start) {
+  std::vector<double> phis;
+  if (std::isfinite(phi_start)) phis.push_back(phi_start);
+  for (int k = 0; k <= 70; ++k) phis.push_back(lo - 0.03 + 0.0005 * k);
+  return phis;
+}
+
+// Linear least squares of y on the columns of `a`; returns the sum of squared residuals.
+double linear_fit(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, Eigen::VectorXd& coef) {
+  coef = a.colPivHouseholderQr().solve(y);
+  return (a * coef - y).squaredNorm();
+}
+
+// A bounded phi_J: within 0.1 below the window and not above it.
+bool plausible_phi(double phi, FitWindow w) { return phi > w.lo - 0.1 && phi < w.hi && phi > 0; }
+
+void fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const LeastSquaresFit& fit,
+                 const std::vector<const char*>& names, FitWindow window, int bootstrap,
+                 std::uint64_t seed, const std::function<bool(const Eigen::VectorXd&)>& accept) {
+  e.window = window;
+  e.points = static_cast<int>(problem.y.size());
+  e.message = fit.message;
+  if (!fit.ok) return;
+  if (!accept(fit.params)) {
+    e.message = fmt::format("the optimum is out of range (phi_J = {:.4f} for window {:.4f}-{:.4f})",
+                            fit.params[0], window.lo, window.hi);
+    return;
+  }
+  e.ok = true;
+  e.phi_j = fit.params[0];
+  e.sigma = std::sqrt(fit.covariance(0, 0));
+  e.residual_rms = std::sqrt(fit.chi2 / static_cast<double>(problem.y.size()));
+  const Eigen::VectorXd s = fit.sigmas();
+  for (std::size_t j = 0; j < names.size(); ++j)
+    e.parameters.push_back({names[j], fit.params[static_cast<Eigen::Index>(j)],
+                            s[static_cast<Eigen::Index>(j)]});
+  const BootstrapResult boot = residual_bootstrap(problem, fit, bootstrap, seed, 0, accept);
+  e.bootstrap_requested = boot.requested;
+  e.bootstrap_succeeded = boot.succeeded;
+  if (boot.succeeded >= 2) {
+    e.bootstrap_sigma = boot.standard_deviation();
+    e.interval68 = {boot.quantile(0.16), boot.quantile(0.84)};
+    e.interval95 = {boot.quantile(0.025), boot.quantile(0.975)};
+  }
+}
+
+// Seeds for the pressure law (phi_J, p0, gamma_p) by profiling phi_J with p0, gamma_p linear.
+Eigen::VectorXd pressure_start(const WindowData& d, double lo, double phi_start) {
+  Eigen::VectorXd best;
+  double best_rss = INFINITY;
+  const auto n = static_cast<Eigen::Index>(d.nu.size());
+  for (double phi : phi_candidates(lo, phi_start)) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, 2);
+    int above = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double x = d.nu[static_cast<std::size_t>(i)] / phi - 1.0;
+      if (x <= 0) continue;
+      a(i, 0) = x;
+      a(i, 1) = x * x;
+      ++above;
+    }
+    if (above < 3) continue;
+    Eigen::VectorXd coef;
+    const double rss = linear_fit(a, as_vector(d.y), coef);
+    if (!(coef[0] > 0) || !(rss < best_rss)) continue;
+    best_rss = rss;
+    best = Eigen::Vector3d(phi, coef[0], -coef[1] / coef[0]);
+  }
+  return best;
+}
+
+// Seeds for the coordination law (phi_J, C0, C1, beta): profile phi_J and beta, C0 and C1 linear.
+Eigen::VectorXd coordination_start(const WindowData& d, double lo, double phi_start) {
+  Eigen::VectorXd best;
+  double best_rss = INFINITY;
+  const auto n = static_cast<Eigen::Index>(d.nu.size());
+  for (double phi : phi_candidates(lo, phi_start))
+    for (double beta = 0.25; beta <= 1.5001; beta += 0.05) {
+      Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, 2);
+      int above = 0;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double x = d.nu[static_cast<std::size_t>(i)] / phi - 1.0;
+        a(i, 0) = 1.0;
+        if (x <= 0) continue;
+        a(i, 1) = std::pow(x, beta);
+        ++above;
+      }
+      if (above < 4) continue;
+      Eigen::VectorXd coef;
+      const double rss = linear_fit(a, as_vector(d.y), coef);
+      if (!(rss < best_rss)) continue;
+      best_rss = rss;
+      best = Eigen::Vector4d(phi, coef[0], coef[1], beta);
+    }
+  return best;
+}
+
+// Writes the law at every nu into f[row0 + i] and its gradient into the Jacobian columns
+// `columns` (the law's parameters' places in the fit's parameter vector).
+template <class Law>
+void evaluate_law(const std::vector<double>& nu, const double* law_params, const int* columns,
+                  Eigen::Index row0, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+  for (std::size_t i = 0; i < nu.size(); ++i) {
+    const Eigen::Index r = row0 + static_cast<Eigen::Index>(i);
+    f[r] = Law::value(nu[i], law_params);
+    if (!jac) continue;
+    const auto g = Law::gradient(nu[i], law_params);
+    for (int j = 0; j < Law::n_params; ++j) (*jac)(r, columns[j]) = g[static_cast<std::size_t>(j)];
+  }
+}
+
+constexpr int kIdentityColumns[4] = {0, 1, 2, 3};
+
+}  // namespace
+
+JammingEstimate fit_pressure_law(const JammingCurve& curve, FitWindow window, double phi_start,
+                                 int bootstrap, std::uint64_t seed) {
+  JammingEstimate e;
+  e.name = "pressure";
+  e.label = "pressure fit";
+  e.window = window;
+  const WindowData d = window_points(curve.nu, curve.p, window);
+  e.points = static_cast<int>(d.nu.size());
+  const Eigen::VectorXd start = pressure_start(d, window.lo, phi_start);
+  if (start.size() == 0) {
+    e.message = fmt::format("no positive pressure law fits the {} points of the window", e.points);
+    return e;
+  }
+  LeastSquaresProblem problem;
+  problem.y = as_vector(d.y);
+  problem.weight = Eigen::VectorXd::Ones(problem.y.size());
+  problem.model = [&d](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+    f.resize(static_cast<Eigen::Index>(d.nu.size()));
+    if (jac) jac->setZero(static_cast<Eigen::Index>(d.nu.size()), 3);
+    evaluate_law<PressureLaw>(d.nu, p.data(), kIdentityColumns, 0, f, jac);
+  };
+  const LeastSquaresFit fit = least_squares(problem, start);
+  const auto accept = [window](const Eigen::VectorXd& p) {
+    return plausible_phi(p[0], window) && p[1] > 0;
+  };
+  fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p"}, window, bootstrap, seed, accept);
+  return e;
+}
+
+JammingEstimate fit_coordination_law(const JammingCurve& curve, FitWindow window,
+                                     double phi_start, int bootstrap, std::uint64_t seed) {
+  JammingEstimate e;
+  e.name = "coordination";
+  e.label = "coordination fit";
+  e.window = window;
+  const WindowData d = window_points(curve.nu, curve.c, window);
+  e.points = static_cast<int>(d.nu.size());
+  const Eigen::VectorXd start = coordination_start(d, window.lo, phi_start);
+  if (start.size() == 0) {
+    e.message = fmt::format("the {} points of the window are too few", e.points);
+    return e;
+  }
+  LeastSquaresProblem problem;
+  problem.y = as_vector(d.y);
+  problem.weight = Eigen::VectorXd::Ones(problem.y.size());
+  problem.model = [&d](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+    f.resize(static_cast<Eigen::Index>(d.nu.size()));
+    if (jac) jac->setZero(static_cast<Eigen::Index>(d.nu.size()), 4);
+    evaluate_law<CoordinationLaw>(d.nu, p.data(), kIdentityColumns, 0, f, jac);
+  };
+  const LeastSquaresFit fit = least_squares(problem, start);
+  const auto accept = [window](const Eigen::VectorXd& p) {
+    return plausible_phi(p[0], window) && p[3] > 0 && p[3] < 5;
+  };
+  fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed, accept);
+  return e;
+}
+
+JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
+                               const JammingEstimate& pressure, const JammingEstimate& coordination,
+                               int bootstrap, std::uint64_t seed) {
+  JammingEstimate e;
+  e.name = "joint";
+  e.label = "joint fit";
+  e.window = window;
+  if (!pressure.ok || !coordination.ok) {
+    e.message = "needs the pressure and the coordination fits to succeed (their residuals weigh "
+                "the two curves)";
+    return e;
+  }
+  const WindowData dp = window_points(curve.nu, curve.p, window);
+  const WindowData dc = window_points(curve.nu, curve.c, window);
+  const auto np = static_cast<Eigen::Index>(dp.nu.size()), nc = static_cast<Eigen::Index>(dc.nu.size());
+  LeastSquaresProblem problem;
+  problem.y.resize(np + nc);
+  problem.y << as_vector(dp.y), as_vector(dc.y);
+  problem.weight.resize(np + nc);
+  problem.weight << Eigen::VectorXd::Constant(np, 1.0 / pressure.residual_rms),
+      Eigen::VectorXd::Constant(nc, 1.0 / coordination.residual_rms);
+  problem.group.assign(static_cast<std::size_t>(np), 0);
+  problem.group.insert(problem.group.end(), static_cast<std::size_t>(nc), 1);
+  problem.model = [&dp, &dc, np, nc](const Eigen::VectorXd& p, Eigen::VectorXd& f,
+                                     Eigen::MatrixXd* jac) {
+    f.resize(np + nc);
+    if (jac) jac->setZero(np + nc, 6);
+    static constexpr int kPressureColumns[3] = {0, 1, 2};
+    static constexpr int kCoordinationColumns[4] = {0, 3, 4, 5};
+    const double pp[3] = {p[0], p[1], p[2]};
+    const double pc[4] = {p[0], p[3], p[4], p[5]};
+    evaluate_law<PressureLaw>(dp.nu, pp, kPressureColumns, 0, f, jac);
+    evaluate_law<CoordinationLaw>(dc.nu, pc, kCoordinationColumns, np, f, jac);
+  };
+  const auto& a = pressure.parameters;
+  const auto& b = coordination.parameters;
+  Eigen::VectorXd start(6);
+  start << a[0].value, a[1].value, a[2].value, b[1].value, b[2].value, b[3].value;
+  const LeastSquaresFit fit = least_squares(problem, start);
+  const auto accept = [window](const Eigen::VectorXd& p) {
+    return plausible_phi(p[0], window) && p[1] > 0 && p[5] > 0 && p[5] < 5;
+  };
+  fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p", "C0", "C1", "beta"}, window, bootstrap,
+              seed, accept);
+  return e;
+}
+
+void add_window_variants(JammingEstimate& e, double onset, const FitOptions& options,
+                         const std::function<JammingEstimate(FitWindow)>& refit) {
+  double lo = kNaN, hi = kNaN;
+  for (double offset : options.lo_offsets)
+    for (double width : options.widths) {
+      const FitWindow w{onset + offset, onset + offset + width};
+      const JammingEstimate v = refit(w);
+      e.window_variants.push_back({w, v.points, v.ok, v.phi_j, v.sigma, v.ok ? "" : v.message});
+      if (!v.ok) continue;
+      lo = std::isnan(lo) ? v.phi_j : std::min(lo, v.phi_j);
+      hi = std::isnan(hi) ? v.phi_j : std::max(hi, v.phi_j);
+    }
+  e.window_spread = 0.5 * (hi - lo);
+}
+
+}  // namespace mm::analysis

@@ -1,0 +1,121 @@
+// Every estimator recovers the known phi_J of synthetic curves within its stated uncertainty.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/jamming/fit_report.hpp"
+#include "analysis/jamming/jam_analysis.hpp"
+#include "synthetic_jamming.hpp"
+
+namespace mm::analysis {
+namespace {
+
+using testing::SyntheticLaw;
+
+struct Case {
+  const char* name;
+  SyntheticLaw law;
+};
+
+class JammingRecovery : public ::testing::TestWithParam<Case> {};
+
+TEST_P(JammingRecovery, EveryEstimatorWithinThreeSigma) {
+  const SyntheticLaw law = GetParam().law;
+  const JammingCurve curve = testing::synthetic_curve(law, 0.5, 0.82, 400, {}, 11);
+  FitOptions fit;
+  fit.bootstrap = 100;
+  const auto estimates = estimate_jamming(curve, "all", {}, fit);
+  ASSERT_EQ(estimates.size(), 4u);
+  for (const auto& e : estimates) {
+    SCOPED_TRACE(summary_line(e));
+    ASSERT_TRUE(e.ok) << e.message;
+    EXPECT_LT(e.sigma, 0.005);
+    EXPECT_GT(e.sigma, 0.0);
+    EXPECT_LT(std::abs(e.phi_j - law.phi_j), 3 * e.sigma);
+    if (e.name == "onset") continue;
+    // The covariance and the bootstrap agree within a factor of 2.
+    EXPECT_GE(e.bootstrap_succeeded, 90);
+    EXPECT_LT(e.bootstrap_sigma, 2 * e.sigma);
+    EXPECT_GT(e.bootstrap_sigma, 0.5 * e.sigma);
+    EXPECT_LT(e.interval68[0], e.phi_j);
+    EXPECT_GT(e.interval68[1], e.phi_j);
+    EXPECT_LE(e.interval95[0], e.interval68[0]);
+    EXPECT_GE(e.interval95[1], e.interval68[1]);
+    EXPECT_EQ(e.parameters.front().name, "phi_J");
+  }
+  // The fitted laws' other parameters come back too.
+  const auto& joint = estimates[3].parameters;
+  EXPECT_NEAR(joint[1].value, law.p0, 4 * joint[1].sigma);
+  EXPECT_NEAR(joint[3].value, law.c0, 4 * joint[3].sigma);
+  EXPECT_NEAR(joint[5].value, law.beta, 4 * joint[5].sigma);
+}
+
+INSTANTIATE_TEST_SUITE_P(Synthetic, JammingRecovery,
+                         ::testing::Values(Case{"frictionless", testing::kFrictionless},
+                                           Case{"frictional", testing::kFrictional}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(JammingRecovery, WindowVariantsReportTheWindowEffect) {
+  const JammingCurve curve = testing::synthetic_curve(testing::kFrictionless, 0.5, 0.82, 400, {}, 5);
+  FitOptions fit;
+  fit.bootstrap = 0;
+  const auto estimates = estimate_jamming(curve, "pressure", {}, fit);
+  ASSERT_EQ(estimates.size(), 2u);
+  const JammingEstimate& p = estimates[1];
+  ASSERT_TRUE(p.ok) << p.message;
+  ASSERT_EQ(p.window_variants.size(), fit.lo_offsets.size() * fit.widths.size());
+  for (const auto& v : p.window_variants) {
+    EXPECT_TRUE(v.ok) << v.message;
+    EXPECT_GT(v.points, 10);
+    EXPECT_LT(std::abs(v.phi_j - testing::kFrictionless.phi_j), 3 * v.sigma + 1e-4);
+  }
+  // The law is exact here, so the window moves phi_J only by noise: a few sigma at most.
+  EXPECT_GT(p.window_spread, 0.0);
+  EXPECT_LT(p.window_spread, 3 * p.sigma);
+  // The default window starts at the onset and is window_width wide.
+  EXPECT_DOUBLE_EQ(p.window.lo, estimates[0].phi_j);
+  EXPECT_DOUBLE_EQ(p.window.hi, estimates[0].phi_j + fit.window_width);
+}
+
+TEST(JammingRecovery, AWrongLawShowsAsAWindowEffect) {
+  // A curve whose pressure grows like x^1.5 is not the law: phi_J then depends on the window,
+  // and the spread says so (much larger than for the exact law above).
+  JammingCurve curve;
+  for (int i = 0; i < 400; ++i) {
+    const double nu = 0.5 + 0.32 * i / 399.0, x = nu / 0.648 - 1;
+    curve.nu.push_back(nu);
+    curve.p.push_back(x > 0 ? 0.35 * std::pow(x, 1.5) : 0.0);
+  }
+  FitOptions fit;
+  fit.bootstrap = 0;
+  const auto estimates = estimate_jamming(curve, "pressure", {}, fit);
+  ASSERT_TRUE(estimates[1].ok) << estimates[1].message;
+  EXPECT_GT(estimates[1].window_spread, 0.002);
+}
+
+TEST(JammingRecovery, SameSeedSameResult) {
+  const JammingCurve curve = testing::synthetic_curve(testing::kFrictional, 0.5, 0.82, 200, {}, 3);
+  FitOptions fit;
+  fit.bootstrap = 30;
+  fit.seed = 42;
+  const auto a = estimate_jamming(curve, "coordination", {}, fit);
+  const auto b = estimate_jamming(curve, "coordination", {}, fit);
+  ASSERT_TRUE(a[1].ok) << a[1].message;
+  EXPECT_EQ(a[1].interval95, b[1].interval95);
+  EXPECT_EQ(a[1].phi_j, b[1].phi_j);
+}
+
+TEST(JammingRecovery, FailedEstimatorsAreReportedNotHidden) {
+  // No jamming in range: the pressure stays at its noise floor.
+  const JammingCurve curve = testing::synthetic_curve(testing::kFrictionless, 0.5, 0.6, 100, {}, 2);
+  const auto estimates = estimate_jamming(curve, "all", {}, {});
+  ASSERT_EQ(estimates.size(), 4u);
+  for (const auto& e : estimates) {
+    EXPECT_FALSE(e.ok) << e.name;
+    EXPECT_FALSE(e.message.empty()) << e.name;
+  }
+  EXPECT_THROW(estimate_jamming(curve, "median", {}, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mm::analysis
