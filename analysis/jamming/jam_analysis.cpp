@@ -88,7 +88,7 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   JammingEstimate pressure, coordination;
   if (wants(method, "pressure") || method == "joint") {
     pressure = fit_pressure_law(curve, window, start, nb, fit.seed);
-    add_window_variants(pressure, anchor, fit, [&](FitWindow w) {
+    add_window_variants(pressure, anchor, fit, true, [&](FitWindow w) {
       return fit_pressure_law(curve, w, start, 0, fit.seed);
     });
     out.push_back(pressure);
@@ -98,7 +98,7 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
       coordination = failed("coordination", "coordination fit", "the input has no coordination column");
     } else {
       coordination = fit_coordination_law(curve, window, start, nb, fit.seed);
-      add_window_variants(coordination, anchor, fit, [&](FitWindow w) {
+      add_window_variants(coordination, anchor, fit, false, [&](FitWindow w) {
         return fit_coordination_law(curve, w, start, 0, fit.seed);
       });
     }
@@ -107,7 +107,7 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   if (wants(method, "joint")) {
     JammingEstimate joint = fit_joint_laws(curve, window, pressure, coordination, nb, fit.seed);
     if (joint.ok)
-      add_window_variants(joint, anchor, fit, [&](FitWindow w) {
+      add_window_variants(joint, anchor, fit, false, [&](FitWindow w) {
         const JammingEstimate p = fit_pressure_law(curve, w, start, 0, fit.seed);
         const JammingEstimate c = fit_coordination_law(curve, w, start, 0, fit.seed);
         return fit_joint_laws(curve, w, p, c, 0, fit.seed);

@@ -79,6 +79,7 @@ struct FitOptions {
   double window_width = 0.10;  // default window [onset, onset + width]
   FitWindow window;            // set both to override the default window
   std::vector<double> lo_offsets{-0.005, 0.0, 0.005, 0.01};  // variants: onset + offset ...
+  // (offsets < 0 only for the pressure fit: the coordination law has no meaning below phi_J)
   std::vector<double> widths{0.05, 0.10, 0.15};               // ... up to + width
   int bootstrap = 200;       // residual-bootstrap resamples (0: none)
   std::uint64_t seed = 1;

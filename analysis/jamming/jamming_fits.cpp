@@ -48,27 +48,45 @@ double linear_fit(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, Eigen::Vec
 // A bounded phi_J: within 0.1 below the window and not above it.
 bool plausible_phi(double phi, FitWindow w) { return phi > w.lo - 0.1 && phi < w.hi && phi > 0; }
 
+// The optimiser's first parameter u and phi_J. Unbounded: u = phi_J. Bounded below the window's
+// first point nu_1 (the coordination law holds only above jamming, so every point it fits must
+// lie above phi_J): phi_J = nu_1 - exp(u).
+struct PhiMap {
+  bool bounded = false;
+  double edge = 0.0;
+  double phi(double u) const { return bounded ? edge - std::exp(u) : u; }
+  double dphi_du(double u) const { return bounded ? -std::exp(u) : 1.0; }
+  double u(double phi) const { return bounded ? std::log(edge - phi) : phi; }
+};
+
 void fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const LeastSquaresFit& fit,
                  const std::vector<const char*>& names, FitWindow window, int bootstrap,
-                 std::uint64_t seed, const std::function<bool(const Eigen::VectorXd&)>& accept) {
+                 std::uint64_t seed, const PhiMap& map,
+                 const std::function<bool(const Eigen::VectorXd&)>& accept) {
   e.window = window;
   e.points = static_cast<int>(problem.y.size());
   e.message = fit.message;
   if (!fit.ok) return;
   if (!accept(fit.params)) {
     e.message = fmt::format("the optimum is out of range (phi_J = {:.4f} for window {:.4f}-{:.4f})",
-                            fit.params[0], window.lo, window.hi);
+                            map.phi(fit.params[0]), window.lo, window.hi);
     return;
   }
+  // Covariance of (phi_J, others) from that of (u, others): the delta method, T C T^T.
+  Eigen::MatrixXd to_phi = Eigen::MatrixXd::Identity(fit.params.size(), fit.params.size());
+  to_phi(0, 0) = map.dphi_du(fit.params[0]);
+  const Eigen::MatrixXd covariance = to_phi * fit.covariance * to_phi.transpose();
   e.ok = true;
-  e.phi_j = fit.params[0];
-  e.sigma = std::sqrt(fit.covariance(0, 0));
+  e.phi_j = map.phi(fit.params[0]);
+  e.sigma = std::sqrt(covariance(0, 0));
   e.residual_rms = std::sqrt(fit.chi2 / static_cast<double>(problem.y.size()));
-  const Eigen::VectorXd s = fit.sigmas();
-  for (std::size_t j = 0; j < names.size(); ++j)
-    e.parameters.push_back({names[j], fit.params[static_cast<Eigen::Index>(j)],
-                            s[static_cast<Eigen::Index>(j)]});
-  const BootstrapResult boot = residual_bootstrap(problem, fit, bootstrap, seed, 0, accept);
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const auto k = static_cast<Eigen::Index>(j);
+    e.parameters.push_back({names[j], j == 0 ? e.phi_j : fit.params[k], std::sqrt(covariance(k, k))});
+  }
+  BootstrapResult boot = residual_bootstrap(problem, fit, bootstrap, seed, 0, accept);
+  for (double& v : boot.values) v = map.phi(v);
+  std::sort(boot.values.begin(), boot.values.end());
   e.bootstrap_requested = boot.requested;
   e.bootstrap_succeeded = boot.succeeded;
   if (boot.succeeded >= 2) {
@@ -76,6 +94,8 @@ void fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const L
     e.interval68 = {boot.quantile(0.16), boot.quantile(0.84)};
     e.interval95 = {boot.quantile(0.025), boot.quantile(0.975)};
   }
+  if (map.bounded && map.edge - e.phi_j < 1e-6)
+    e.message += "; phi_J is at the window's first point: the window may start below jamming";
 }
 
 // Seeds for the pressure law (phi_J, p0, gamma_p) by profiling phi_J with p0, gamma_p linear.
@@ -110,6 +130,7 @@ Eigen::VectorXd coordination_start(const WindowData& d, double lo, double phi_st
   const auto n = static_cast<Eigen::Index>(d.nu.size());
   for (double phi : phi_candidates(lo, phi_start))
     for (double beta = 0.25; beta <= 1.5001; beta += 0.05) {
+      if (!(phi < d.nu.front())) continue;  // the law holds only above jamming
       Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, 2);
       int above = 0;
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -172,7 +193,8 @@ JammingEstimate fit_pressure_law(const JammingCurve& curve, FitWindow window, do
   const auto accept = [window](const Eigen::VectorXd& p) {
     return plausible_phi(p[0], window) && p[1] > 0;
   };
-  fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p"}, window, bootstrap, seed, accept);
+  fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p"}, window, bootstrap, seed, PhiMap{},
+              accept);
   return e;
 }
 
@@ -189,19 +211,24 @@ JammingEstimate fit_coordination_law(const JammingCurve& curve, FitWindow window
     e.message = fmt::format("the {} points of the window are too few", e.points);
     return e;
   }
+  const PhiMap map{true, d.nu.front()};
   LeastSquaresProblem problem;
   problem.y = as_vector(d.y);
   problem.weight = Eigen::VectorXd::Ones(problem.y.size());
-  problem.model = [&d](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+  problem.model = [&d, map](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
     f.resize(static_cast<Eigen::Index>(d.nu.size()));
     if (jac) jac->setZero(static_cast<Eigen::Index>(d.nu.size()), 4);
-    evaluate_law<CoordinationLaw>(d.nu, p.data(), kIdentityColumns, 0, f, jac);
+    const double law[4] = {map.phi(p[0]), p[1], p[2], p[3]};
+    evaluate_law<CoordinationLaw>(d.nu, law, kIdentityColumns, 0, f, jac);
+    if (jac) jac->col(0) *= map.dphi_du(p[0]);
   };
-  const LeastSquaresFit fit = least_squares(problem, start);
-  const auto accept = [window](const Eigen::VectorXd& p) {
-    return plausible_phi(p[0], window) && p[3] > 0 && p[3] < 5;
+  Eigen::VectorXd u_start = start;
+  u_start[0] = map.u(start[0]);
+  const LeastSquaresFit fit = least_squares(problem, u_start);
+  const auto accept = [window, map](const Eigen::VectorXd& p) {
+    return plausible_phi(map.phi(p[0]), window) && p[3] > 0 && p[3] < 5;
   };
-  fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed, accept);
+  fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed, map, accept);
   return e;
 }
 
@@ -228,35 +255,45 @@ JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
       Eigen::VectorXd::Constant(nc, 1.0 / coordination.residual_rms);
   problem.group.assign(static_cast<std::size_t>(np), 0);
   problem.group.insert(problem.group.end(), static_cast<std::size_t>(nc), 1);
-  problem.model = [&dp, &dc, np, nc](const Eigen::VectorXd& p, Eigen::VectorXd& f,
-                                     Eigen::MatrixXd* jac) {
+  if (nc == 0) {
+    e.message = "no coordination points in the window";
+    return e;
+  }
+  const PhiMap map{true, dc.nu.front()};  // shared phi_J: below every coordination point
+  problem.model = [&dp, &dc, np, nc, map](const Eigen::VectorXd& p, Eigen::VectorXd& f,
+                                          Eigen::MatrixXd* jac) {
     f.resize(np + nc);
     if (jac) jac->setZero(np + nc, 6);
     static constexpr int kPressureColumns[3] = {0, 1, 2};
     static constexpr int kCoordinationColumns[4] = {0, 3, 4, 5};
-    const double pp[3] = {p[0], p[1], p[2]};
-    const double pc[4] = {p[0], p[3], p[4], p[5]};
+    const double phi = map.phi(p[0]);
+    const double pp[3] = {phi, p[1], p[2]};
+    const double pc[4] = {phi, p[3], p[4], p[5]};
     evaluate_law<PressureLaw>(dp.nu, pp, kPressureColumns, 0, f, jac);
     evaluate_law<CoordinationLaw>(dc.nu, pc, kCoordinationColumns, np, f, jac);
+    if (jac) jac->col(0) *= map.dphi_du(p[0]);
   };
   const auto& a = pressure.parameters;
   const auto& b = coordination.parameters;
+  // Start from the pressure fit's phi_J unless it lies above the first coordination point.
+  const double phi0 = a[0].value < map.edge ? a[0].value : b[0].value;
   Eigen::VectorXd start(6);
-  start << a[0].value, a[1].value, a[2].value, b[1].value, b[2].value, b[3].value;
+  start << map.u(phi0), a[1].value, a[2].value, b[1].value, b[2].value, b[3].value;
   const LeastSquaresFit fit = least_squares(problem, start);
-  const auto accept = [window](const Eigen::VectorXd& p) {
-    return plausible_phi(p[0], window) && p[1] > 0 && p[5] > 0 && p[5] < 5;
+  const auto accept = [window, map](const Eigen::VectorXd& p) {
+    return plausible_phi(map.phi(p[0]), window) && p[1] > 0 && p[5] > 0 && p[5] < 5;
   };
   fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p", "C0", "C1", "beta"}, window, bootstrap,
-              seed, accept);
+              seed, map, accept);
   return e;
 }
 
 void add_window_variants(JammingEstimate& e, double onset, const FitOptions& options,
-                         const std::function<JammingEstimate(FitWindow)>& refit) {
+                         bool below_onset, const std::function<JammingEstimate(FitWindow)>& refit) {
   double lo = kNaN, hi = kNaN;
   for (double offset : options.lo_offsets)
     for (double width : options.widths) {
+      if (offset < 0 && !below_onset) continue;
       const FitWindow w{onset + offset, onset + offset + width};
       const JammingEstimate v = refit(w);
       e.window_variants.push_back({w, v.points, v.ok, v.phi_j, v.sigma, v.ok ? "" : v.message});

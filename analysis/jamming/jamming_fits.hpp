@@ -25,7 +25,9 @@ JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
 
 // Refits (`refit`, without bootstrap) on the windows [onset + offset, onset + offset + width]
 // for every offset and width of `options`, storing them and half their phi_J range in `e`.
+// Negative offsets (windows reaching below the onset) only when `below_onset`: the pressure law
+// is right below jamming (zero pressure), the coordination law is not.
 void add_window_variants(JammingEstimate& e, double onset, const FitOptions& options,
-                         const std::function<JammingEstimate(FitWindow)>& refit);
+                         bool below_onset, const std::function<JammingEstimate(FitWindow)>& refit);
 
 }  // namespace mm::analysis

@@ -21,6 +21,7 @@ inline constexpr SyntheticLaw kFrictional{0.571, 0.25, -0.2, 4.0, 6.0, 0.6};
 struct SyntheticNoise {
   double p_below = 2e-5;  // sd of P* in the zero-pressure state below jamming
   double p_above = 5e-4;  // sd of P* above jamming (absolute)
+  double p_relative = 0;  // plus this fraction of P* itself
   double c = 0.02;        // sd of C*
 };
 
@@ -36,8 +37,8 @@ inline JammingCurve synthetic_curve(const SyntheticLaw& law, double nu_min, doub
     const double nu = nu_min + (nu_max - nu_min) * i / (n - 1);
     const bool jammed = nu > law.phi_j;
     curve.nu.push_back(nu);
-    curve.p.push_back(PressureLaw::value(nu, pp) +
-                      gauss(rng) * (jammed ? noise.p_above : noise.p_below));
+    const double p = PressureLaw::value(nu, pp);
+    curve.p.push_back(p + gauss(rng) * (jammed ? noise.p_above + noise.p_relative * p : noise.p_below));
     // Below jamming C* falls off (rattlers); only the part above jamming is fitted.
     const double c = jammed ? CoordinationLaw::value(nu, pc) : law.c0 - 30.0 * (law.phi_j - nu);
     curve.c.push_back(c + gauss(rng) * noise.c);
