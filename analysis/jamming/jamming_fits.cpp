@@ -59,18 +59,24 @@ struct PhiMap {
   double u(double phi) const { return bounded ? std::log(edge - phi) : phi; }
 };
 
-void fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const LeastSquaresFit& fit,
+// Fills `e` from the fit; returns true when a bounded phi_J ran to the window's first point (the
+// optimum is on the bound, where the covariance means nothing: the caller drops that point).
+bool fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const LeastSquaresFit& fit,
                  const std::vector<const char*>& names, FitWindow window, int bootstrap,
                  std::uint64_t seed, const PhiMap& map,
                  const std::function<bool(const Eigen::VectorXd&)>& accept) {
   e.window = window;
   e.points = static_cast<int>(problem.y.size());
   e.message = fit.message;
-  if (!fit.ok) return;
+  if (map.bounded && fit.params.allFinite() && map.edge - map.phi(fit.params[0]) < 1e-7) {
+    e.message = fmt::format("phi_J runs to the window's first point {:.5f}", map.edge);
+    return true;
+  }
+  if (!fit.ok) return false;
   if (!accept(fit.params)) {
     e.message = fmt::format("the optimum is out of range (phi_J = {:.4f} for window {:.4f}-{:.4f})",
                             map.phi(fit.params[0]), window.lo, window.hi);
-    return;
+    return false;
   }
   // Covariance of (phi_J, others) from that of (u, others): the delta method, T C T^T.
   Eigen::MatrixXd to_phi = Eigen::MatrixXd::Identity(fit.params.size(), fit.params.size());
@@ -94,8 +100,31 @@ void fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const L
     e.interval68 = {boot.quantile(0.16), boot.quantile(0.84)};
     e.interval95 = {boot.quantile(0.025), boot.quantile(0.975)};
   }
-  if (map.bounded && map.edge - e.phi_j < 1e-6)
-    e.message += "; phi_J is at the window's first point: the window may start below jamming";
+  return false;
+}
+
+// Fits with `once` (which reports whether phi_J ran to the first point of the window); when it
+// did, that point is taken to be at or below jamming and the window starts after it (up to
+// `tries` times). The message says how many points were dropped.
+JammingEstimate fit_above_first_point(
+    FitWindow window, const std::vector<double>& nu, int tries,
+    const std::function<JammingEstimate(FitWindow, bool&)>& once) {
+  JammingEstimate e;
+  for (int dropped = 0; dropped <= tries; ++dropped) {
+    bool at_edge = false;
+    e = once(window, at_edge);
+    if (!at_edge) {
+      if (dropped > 0)
+        e.message += fmt::format("; dropped the {} lowest point(s) of the window, where phi_J ran "
+                                 "to the first point", dropped);
+      return e;
+    }
+    const auto next = std::upper_bound(nu.begin(), nu.end(), window.lo);
+    if (next == nu.end()) break;
+    window.lo = std::nextafter(*next, 2.0);
+  }
+  e.message += fmt::format(" (still after dropping {} points)", tries);
+  return e;
 }
 
 // Seeds for the pressure law (phi_J, p0, gamma_p) by profiling phi_J with p0, gamma_p linear.
@@ -198,8 +227,11 @@ JammingEstimate fit_pressure_law(const JammingCurve& curve, FitWindow window, do
   return e;
 }
 
-JammingEstimate fit_coordination_law(const JammingCurve& curve, FitWindow window,
-                                     double phi_start, int bootstrap, std::uint64_t seed) {
+namespace {
+
+JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow window,
+                                      double phi_start, int bootstrap, std::uint64_t seed,
+                                      bool& at_edge) {
   JammingEstimate e;
   e.name = "coordination";
   e.label = "coordination fit";
@@ -228,13 +260,14 @@ JammingEstimate fit_coordination_law(const JammingCurve& curve, FitWindow window
   const auto accept = [window, map](const Eigen::VectorXd& p) {
     return plausible_phi(map.phi(p[0]), window) && p[3] > 0 && p[3] < 5;
   };
-  fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed, map, accept);
+  at_edge = fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed,
+                        map, accept);
   return e;
 }
 
-JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
+JammingEstimate fit_joint_once(const JammingCurve& curve, FitWindow window,
                                const JammingEstimate& pressure, const JammingEstimate& coordination,
-                               int bootstrap, std::uint64_t seed) {
+                               int bootstrap, std::uint64_t seed, bool& at_edge) {
   JammingEstimate e;
   e.name = "joint";
   e.label = "joint fit";
@@ -283,9 +316,26 @@ JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
   const auto accept = [window, map](const Eigen::VectorXd& p) {
     return plausible_phi(map.phi(p[0]), window) && p[1] > 0 && p[5] > 0 && p[5] < 5;
   };
-  fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p", "C0", "C1", "beta"}, window, bootstrap,
-              seed, map, accept);
+  at_edge = fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p", "C0", "C1", "beta"}, window,
+                        bootstrap, seed, map, accept);
   return e;
+}
+
+}  // namespace
+
+JammingEstimate fit_coordination_law(const JammingCurve& curve, FitWindow window,
+                                     double phi_start, int bootstrap, std::uint64_t seed) {
+  return fit_above_first_point(window, curve.nu, 3, [&](FitWindow w, bool& at_edge) {
+    return fit_coordination_once(curve, w, phi_start, bootstrap, seed, at_edge);
+  });
+}
+
+JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
+                               const JammingEstimate& pressure, const JammingEstimate& coordination,
+                               int bootstrap, std::uint64_t seed) {
+  return fit_above_first_point(window, curve.nu, 3, [&](FitWindow w, bool& at_edge) {
+    return fit_joint_once(curve, w, pressure, coordination, bootstrap, seed, at_edge);
+  });
 }
 
 void add_window_variants(JammingEstimate& e, double onset, const FitOptions& options,
