@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -100,6 +101,9 @@ TEST_F(JamCommand, WritesEveryEstimatorForEachBranch) {
     EXPECT_GT(estimator_value(json, name, "sigma"), 0.0);
   }
   EXPECT_EQ(estimator_value(json, "joint", "requested"), 40);
+  // The file is valid JSON for an independent parser.
+  EXPECT_EQ(std::system(fmt::format("python3 -c 'import json,sys; json.load(open(sys.argv[1]))' {}",
+                                    fit.string()).c_str()), 0);
 
   const fs::path down = dir / "down.json";
   const CommandResult d = run_jam_program(fmt::format("{} --branch decompression --method pressure --bootstrap 0 --out {}",
@@ -117,6 +121,22 @@ TEST_F(JamCommand, AnyColumnNamesAndClearErrors) {
                                 csv.string(), fit.string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NEAR(estimator_value(slurp(fit), "coordination", "phi_J"), 0.648, 0.004);
+  // A plain two-column CSV without phase_kind: the branch comes from the sign of d(nu).
+  const fs::path plain = dir / "plain.csv";
+  {
+    std::ofstream out(plain);
+    out << "phi,P\n";
+    for (int i = 0; i <= 200; ++i) {
+      const double nu = 0.52 + 0.2 * i / 200.0, x = nu / 0.6 - 1;
+      out << fmt::format("{},{}\n", nu, x > 0 ? 0.3 * x * (1 + 0.5 * x) + 1e-4 * ((i * 37) % 7 - 3) : 1e-6 * (i % 3));
+    }
+  }
+  const CommandResult p = run_jam_program(fmt::format(
+      "{} --phi phi --p P --method pressure --bootstrap 0 --out {}", plain.string(), fit.string()));
+  ASSERT_EQ(p.status, 0) << p.output;
+  EXPECT_NE(p.output.find("split by d(nu)"), std::string::npos) << p.output;
+  EXPECT_NEAR(estimator_value(slurp(fit), "pressure", "phi_J"), 0.6, 0.002);
+
   const CommandResult bad = run_jam_program(fmt::format("{} --p pressure --out {}", csv.string(), fit.string()));
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("no column `pressure`"), std::string::npos) << bad.output;
