@@ -10,7 +10,8 @@ namespace mm::analysis {
 
 namespace {
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null"; }
+// Shortest text that reads back to the same double; JSON has no NaN or infinity: null.
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
 
 std::string str(const std::string& s) {
   std::string out = "\"";

@@ -43,6 +43,7 @@ JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport&
   std::erase_if(rows, [&](std::size_t r) { return !std::isfinite(nu[r]) || !std::isfinite(p[r]); });
   std::stable_sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return nu[a] < nu[b]; });
   JammingCurve curve;
+  if (!c) curve.c_missing = fmt::format("no coordination column `{}` in {}", o.c_column, o.input);
   for (std::size_t r : rows) {
     curve.nu.push_back(nu[r]);
     curve.p.push_back(p[r]);
@@ -95,7 +96,8 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   }
   if (wants(method, "coordination") || method == "joint") {
     if (!have_c) {
-      coordination = failed("coordination", "coordination fit", "the input has no coordination column");
+      coordination = failed("coordination", "coordination fit",
+                            curve.c_missing.empty() ? "no coordination data" : curve.c_missing);
     } else {
       coordination = fit_coordination_law(curve, window, start, nb, fit.seed);
       add_window_variants(coordination, anchor, fit, false, [&](FitWindow w) {

@@ -17,6 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct JammingCurve {
   std::vector<double> nu, p;  // volume fraction, dimensionless pressure P* = P/k*
   std::vector<double> c;      // coordination (C4* by default) at the same nu; may be empty
+  std::string c_missing;      // why c is empty (e.g. the column is missing), for the report
 };
 
 struct FitParameter {

@@ -5,6 +5,8 @@
 
 #include "analysis/jamming/fit_report.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
+#include "analysis/jamming/jamming_fits.hpp"
+#include "analysis/jamming/jamming_laws.hpp"
 #include "synthetic_jamming.hpp"
 
 namespace mm::analysis {
@@ -115,6 +117,30 @@ TEST(JammingRecovery, FailedEstimatorsAreReportedNotHidden) {
     EXPECT_FALSE(e.message.empty()) << e.name;
   }
   EXPECT_THROW(estimate_jamming(curve, "median", {}, {}), std::invalid_argument);
+  JamReport report;
+  report.estimates = estimates;
+  const std::string json = fit_report_json(report);
+  EXPECT_NE(json.find("\"status\": \"failed\""), std::string::npos);
+  EXPECT_NE(json.find("never rises above the noise floor"), std::string::npos);
+  EXPECT_EQ(json.find("nan"), std::string::npos);  // JSON has no NaN: null
+}
+
+TEST(JammingRecovery, CoordinationFitDropsAWindowPointBelowJamming) {
+  // Exact law above phi_J = 0.6; the window starts at one unjammed point (C0 - 0.3) below it.
+  JammingCurve curve;
+  const double law[4] = {0.6, 5.0, 7.0, 0.5};
+  for (int i = 0; i <= 100; ++i) {
+    const double nu = 0.5995 + 0.002 * i;
+    curve.nu.push_back(nu);
+    curve.p.push_back(0.0);
+    curve.c.push_back(nu < 0.6 ? 4.7 : CoordinationLaw::value(nu, law));
+  }
+  const JammingEstimate e = fit_coordination_law(curve, {0.5995, 0.7}, 0.6, 0, 1);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NE(e.message.find("dropped the 1 lowest point"), std::string::npos) << e.message;
+  EXPECT_GT(e.window.lo, 0.5995);
+  EXPECT_NEAR(e.phi_j, 0.6, 1e-6);
+  EXPECT_NEAR(e.parameters[3].value, 0.5, 1e-4);
 }
 
 }  // namespace
