@@ -32,12 +32,9 @@ void run_jam_command(JamCommandOptions& o) {
   if (!o.window.empty()) o.jam.fit.window = parse_window(o.window);
   if (o.phase >= 0) o.jam.phase = o.phase;
   const JamReport report = run_jam(o.jam);
-  fmt::print("{}: {} branch, {} rows (split by {}), nu {:.4f}-{:.4f}\n", o.jam.input,
-             branch_name(o.jam.branch), report.rows, report.split_method, report.nu_min,
-             report.nu_max);
-  if (report.segments > 1)
-    fmt::print("note: the branch has {} separate segments (a cyclic protocol?); select one with "
-               "--phase\n", report.segments);
+  fmt::print("{}: {} branch (split by {}), {}: {} rows, nu {:.4f}-{:.4f}\n", o.jam.input,
+             branch_name(o.jam.branch), report.split_method, report.selection, report.rows,
+             report.nu_min, report.nu_max);
   for (const auto& e : report.estimates) fmt::print("{}\n", summary_line(e));
   fmt::print("wrote {}\n", o.jam.out);
 }
@@ -66,7 +63,10 @@ void add_jam_command(CLI::App& app) {
   sub->add_option("--window", opts->window, "Fit window LO,HI in nu (default: onset to onset + width)");
   sub->add_option("--window-width", j.fit.window_width, "Width of the default fit window")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  sub->add_option("--phase", opts->phase, "Use only the rows of this phase index (column `phase`)");
+  sub->add_option("--phase", opts->phase,
+                  "Use only the rows of this phase index (column `phase`); default: the phase of "
+                  "the branch spanning the widest nu range");
+  sub->add_flag("--all-phases", j.all_segments, "Use every phase of the branch together");
   sub->add_option("--floor-fraction", j.onset.floor_fraction,
                   "Lowest-nu fraction of the points that sets the noise floor")
       ->check(CLI::Range(0.01, 0.9))->capture_default_str();

@@ -88,8 +88,8 @@ std::string fit_report_json(const JamReport& r) {
   j += fmt::format("  \"branch\": {},\n  \"branch_split\": {},\n  \"phase\": {},\n",
                    str(branch_name(o.branch)), str(r.split_method),
                    o.phase ? fmt::format("{}", *o.phase) : "null");
-  j += fmt::format("  \"rows\": {},\n  \"segments\": {},\n  \"nu_range\": {},\n", r.rows,
-                   r.segments, pair(r.nu_min, r.nu_max));
+  j += fmt::format("  \"segments\": {},\n  \"selection\": {},\n", r.segments, str(r.selection));
+  j += fmt::format("  \"rows\": {},\n  \"nu_range\": {},\n", r.rows, pair(r.nu_min, r.nu_max));
   j += fmt::format("  \"method\": {},\n", str(o.method));
   j += fmt::format("  \"bootstrap\": {{\"resamples\": {}, \"seed\": {}, \"kind\": \"residual\"}},\n",
                    o.fit.bootstrap, o.fit.seed);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <numeric>
+#include <utility>
 #include <stdexcept>
 
 #include "analysis/jamming/fit_report.hpp"
@@ -24,6 +25,24 @@ JammingEstimate failed(const char* name, const char* label, std::string message)
   return e;
 }
 
+// The default window's start. It begins at the onset; where the pressure law does not fit there
+// (a rounded foot below jamming, from a finite strain rate or kinetic pressure, is not the law),
+// the start steps up by 0.005 (at most 10 times); then it moves up to the pressure fit's phi_J
+// while that lies inside the window, until start and phi_J agree (self-consistent: the laws hold
+// above phi_J). Returns the start and the number of moves.
+std::pair<double, int> window_anchor(const JammingCurve& curve, double onset, const FitOptions& fit) {
+  const auto pressure_at = [&](double lo) {
+    return fit_pressure_law(curve, {lo, lo + fit.window_width}, lo, 0, fit.seed);
+  };
+  double lo = onset;
+  int moves = 0;
+  JammingEstimate p = pressure_at(lo);
+  for (int step = 0; !p.ok && step < 10; ++step, ++moves) p = pressure_at(lo += 0.005);
+  if (!p.ok) return {onset, 0};
+  for (int k = 0; k < 10 && p.ok && p.phi_j > lo + 1e-4; ++k, ++moves) p = pressure_at(lo = p.phi_j);
+  return {lo, moves};
+}
+
 }  // namespace
 
 JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport& report) {
@@ -35,11 +54,45 @@ JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport&
   const BranchSplit split = split_branches(table, o.phi_column, o.kind_column);
   report.split_method = split.method;
   std::vector<std::size_t> rows = split.rows(o.branch);
+  // Segments of the branch: its phases when the table numbers them, else its contiguous runs.
+  std::vector<std::vector<std::size_t>> segments;
+  const bool numbered = table.has(o.phase_column) && table.is_numeric(o.phase_column);
+  if (numbered) {
+    const auto& phase = table.numbers(o.phase_column);
+    for (std::size_t r : rows) {
+      if (segments.empty() || phase[segments.back().back()] != phase[r]) segments.emplace_back();
+      segments.back().push_back(r);
+    }
+  } else {
+    segments = contiguous_runs(rows);
+  }
+  report.segments = static_cast<int>(segments.size());
   if (o.phase) {
     const auto& phase = table.numbers(o.phase_column);
     std::erase_if(rows, [&](std::size_t r) { return phase[r] != static_cast<double>(*o.phase); });
+    report.selection = fmt::format("phase {} (given)", *o.phase);
+  } else if (segments.size() > 1 && !o.all_segments) {
+    // A preparation phase (compression of the initial gas) or a second cycle would mix other
+    // states into the curve: keep the segment spanning the widest nu range.
+    const auto span = [&](const std::vector<std::size_t>& seg) {
+      const auto [lo, hi] = std::minmax_element(seg.begin(), seg.end(), [&](std::size_t a, std::size_t b) {
+        return nu[a] < nu[b];
+      });
+      return nu[*hi] - nu[*lo];
+    };
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < segments.size(); ++k)
+      if (span(segments[k]) > span(segments[best])) best = k;
+    rows = segments[best];
+    report.selection =
+        numbered ? fmt::format("phase {:g} (the widest nu range of {} phases on this branch)",
+                               table.numbers(o.phase_column)[rows.front()], segments.size())
+                 : fmt::format("rows {}-{} (the widest nu range of {} segments on this branch)",
+                               table.line_of_row(rows.front()), table.line_of_row(rows.back()),
+                               segments.size());
+  } else {
+    report.selection = segments.size() > 1 ? "all segments" : "the whole branch";
   }
-  report.segments = static_cast<int>(contiguous_runs(rows).size());
   std::erase_if(rows, [&](std::size_t r) { return !std::isfinite(nu[r]) || !std::isfinite(p[r]); });
   std::stable_sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return nu[a] < nu[b]; });
   JammingCurve curve;
@@ -71,7 +124,15 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   if (method == "onset") return out;
 
   const bool user_window = std::isfinite(fit.window.lo) && std::isfinite(fit.window.hi);
-  const double anchor = user_window ? fit.window.lo : onset.phi_j;
+  double anchor = user_window ? fit.window.lo : onset.phi_j;
+  std::string note;
+  if (!user_window && std::isfinite(anchor)) {
+    const auto [moved, moves] = window_anchor(curve, anchor, fit);
+    if (moves > 0)
+      note = fmt::format("; window moved up from the onset {:.4f} to {:.4f}, where the pressure "
+                         "fit's phi_J and the window start agree", anchor, moved);
+    anchor = moved;
+  }
   if (!std::isfinite(anchor)) {
     const std::string why = "no fit window: the pressure onset failed (" + onset.message +
                             "); give the window explicitly";
@@ -82,13 +143,14 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
     return out;
   }
   const FitWindow window = user_window ? fit.window : FitWindow{anchor, anchor + fit.window_width};
-  const double start = std::isfinite(onset.phi_j) ? onset.phi_j : anchor;
+  const double start = anchor;
   const bool have_c = !curve.c.empty();
   const int nb = fit.bootstrap;
 
   JammingEstimate pressure, coordination;
   if (wants(method, "pressure") || method == "joint") {
     pressure = fit_pressure_law(curve, window, start, nb, fit.seed);
+    pressure.message += note;
     add_window_variants(pressure, anchor, fit, true, [&](FitWindow w) {
       return fit_pressure_law(curve, w, start, 0, fit.seed);
     });
@@ -100,6 +162,7 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
                             curve.c_missing.empty() ? "no coordination data" : curve.c_missing);
     } else {
       coordination = fit_coordination_law(curve, window, start, nb, fit.seed);
+      coordination.message += note;
       add_window_variants(coordination, anchor, fit, false, [&](FitWindow w) {
         return fit_coordination_law(curve, w, start, 0, fit.seed);
       });
@@ -108,6 +171,7 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   }
   if (wants(method, "joint")) {
     JammingEstimate joint = fit_joint_laws(curve, window, pressure, coordination, nb, fit.seed);
+    joint.message += note;
     if (joint.ok)
       add_window_variants(joint, anchor, fit, false, [&](FitWindow w) {
         const JammingEstimate p = fit_pressure_law(curve, w, start, 0, fit.seed);

@@ -22,6 +22,7 @@ struct JamOptions {
   Branch branch = Branch::compression;
   std::string method = "all";        // onset | pressure | coordination | joint | all
   std::optional<long> phase;         // use only the rows of this phase index
+  bool all_segments = false;         // use every segment of the branch (default: the widest)
   OnsetOptions onset;
   FitOptions fit;
 };
@@ -30,7 +31,8 @@ struct JamReport {
   JamOptions options;
   std::string split_method;  // how the branch was found: "phase_kind" or "d(nu)"
   int rows = 0;              // rows of the branch used (finite nu and P*)
-  int segments = 0;          // contiguous runs of rows in the branch (> 1: a cyclic protocol)
+  int segments = 0;          // phases (or contiguous runs) on the branch
+  std::string selection;     // which rows were used, e.g. "phase 2 (the widest nu range of 2 ...)"
   double nu_min = kNaN, nu_max = kNaN;
   std::vector<JammingEstimate> estimates;
 };

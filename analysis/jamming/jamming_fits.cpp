@@ -31,11 +31,11 @@ Eigen::VectorXd as_vector(const std::vector<double>& v) {
 }
 
 // The candidates phi_J for the profile search that seeds the optimiser: the start value and a
-// grid from 0.03 below the window to 0.005 into it.
+// grid from 0.03 below the window to 0.05 into it (a rounded foot puts phi_J well inside).
 std::vector<double> phi_candidates(double lo, double phi_start) {
   std::vector<double> phis;
   if (std::isfinite(phi_start)) phis.push_back(phi_start);
-  for (int k = 0; k <= 70; ++k) phis.push_back(lo - 0.03 + 0.0005 * k);
+  for (int k = 0; k <= 160; ++k) phis.push_back(lo - 0.03 + 0.0005 * k);
   return phis;
 }
 
@@ -72,7 +72,17 @@ bool fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const L
     e.message = fmt::format("phi_J runs to the window's first point {:.5f}", map.edge);
     return true;
   }
-  if (!fit.ok) return false;
+  if (!fit.ok) {
+    if (fit.params.allFinite()) {  // where the optimiser gave up, to see which way the law fails
+      e.message += " (last at";
+      for (std::size_t j = 0; j < names.size(); ++j) {
+        const double v = fit.params[static_cast<Eigen::Index>(j)];
+        e.message += fmt::format("{} {} = {:.4g}", j ? "," : "", names[j], j == 0 ? map.phi(v) : v);
+      }
+      e.message += ")";
+    }
+    return false;
+  }
   if (!accept(fit.params)) {
     e.message = fmt::format("the optimum is out of range (phi_J = {:.4f} for window {:.4f}-{:.4f})",
                             map.phi(fit.params[0]), window.lo, window.hi);
