@@ -51,7 +51,7 @@ struct JammingEstimate {
   bool ok = false;
   std::string message;  // why it failed, or notes (the optimiser's stopping reason)
   double phi_j = kNaN;
-  double sigma = kNaN;  // covariance sigma (onset: sampling spacing and floor variation)
+  double sigma = kNaN;  // covariance sigma (onset: spacing, floor variation, rise width)
   int bootstrap_requested = 0, bootstrap_succeeded = 0;
   double bootstrap_sigma = kNaN;
   std::array<double, 2> interval68{kNaN, kNaN}, interval95{kNaN, kNaN};  // bootstrap percentiles
@@ -77,9 +77,9 @@ struct OnsetOptions {
 };
 
 struct FitOptions {
-  double window_width = 0.10;  // default window [onset, onset + width]
+  double window_width = 0.10;  // default window [s, s + width], s from the onset (see docs)
   FitWindow window;            // set both to override the default window
-  std::vector<double> lo_offsets{-0.005, 0.0, 0.005, 0.01};  // variants: onset + offset ...
+  std::vector<double> lo_offsets{-0.005, 0.0, 0.005, 0.01};  // variants: s + offset ...
   // (offsets < 0 only for the pressure fit: the coordination law has no meaning below phi_J)
   std::vector<double> widths{0.05, 0.10, 0.15};               // ... up to + width
   int bootstrap = 200;       // residual-bootstrap resamples (0: none)

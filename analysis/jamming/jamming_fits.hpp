@@ -9,7 +9,7 @@
 namespace mm::analysis {
 
 // P* = p0 x (1 - gamma_p x), x = nu/phi_J - 1 (0 below phi_J), on the points in `window`.
-// `phi_start` (the onset) seeds a profile search over phi_J before Levenberg-Marquardt.
+// `phi_start` (the window start) seeds a profile search over phi_J before Levenberg-Marquardt.
 JammingEstimate fit_pressure_law(const JammingCurve& curve, FitWindow window, double phi_start,
                                  int bootstrap, std::uint64_t seed);
 
@@ -23,9 +23,9 @@ JammingEstimate fit_joint_laws(const JammingCurve& curve, FitWindow window,
                                const JammingEstimate& pressure, const JammingEstimate& coordination,
                                int bootstrap, std::uint64_t seed);
 
-// Refits (`refit`, without bootstrap) on the windows [onset + offset, onset + offset + width]
+// Refits (`refit`, without bootstrap) on the windows [start + offset, start + offset + width]
 // for every offset and width of `options`, storing them and half their phi_J range in `e`.
-// Negative offsets (windows reaching below the onset) only when `below_onset`: the pressure law
+// Negative offsets (windows reaching below the start) only when `below_onset`: the pressure law
 // is right below jamming (zero pressure), the coordination law is not.
 void add_window_variants(JammingEstimate& e, double onset, const FitOptions& options,
                          bool below_onset, const std::function<JammingEstimate(FitWindow)>& refit);
