@@ -11,6 +11,7 @@ function(mm_add_test_program part)
   set(exe mm_tests_${part})
   add_executable(${exe} ${sources})
   target_link_libraries(${exe} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main mm_warnings)
+  add_dependencies(${exe} micromacro)  # end-to-end tests run the program
   target_compile_definitions(${exe} PRIVATE
     MM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     MM_SHARED_DIR="${MM_SHARED_DIR}"
