@@ -11,12 +11,6 @@ namespace mm::sim {
 
 namespace {
 
-inline double wrap(double d, double L, double half) {
-  if (d > half) return d - L;
-  if (d < -half) return d + L;
-  return d;
-}
-
 // Where one thread accumulates forces: its own arrays, so the half list needs no atomics.
 struct ForceTarget {
   double *fx, *fy, *fz, *tx, *ty, *tz;
@@ -47,9 +41,9 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
     const std::uint32_t k_end = list.start[i + 1];
     for (std::uint32_t k = list.start[i]; k < k_end; ++k) {
       const std::uint32_t j = list.j[k];
-      const double dx = wrap(xi - p.x[j], L, half);
-      const double dy = wrap(yi - p.y[j], L, half);
-      const double dz = wrap(zi - p.z[j], L, half);
+      const double dx = minimum_image(xi - p.x[j], L, half);
+      const double dy = minimum_image(yi - p.y[j], L, half);
+      const double dz = minimum_image(zi - p.z[j], L, half);
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double aj = p.radius[j];
       const double rsum = ai + aj;

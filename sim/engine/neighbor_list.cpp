@@ -5,14 +5,6 @@
 
 namespace mm::sim {
 
-namespace {
-inline double wrap_delta(double d, double L, double half) {
-  if (d > half) return d - L;
-  if (d < -half) return d + L;
-  return d;
-}
-}  // namespace
-
 bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) const {
   if (start.size() != p.size() + 1) return true;
   const double L = box.length, half = 0.5 * L;
@@ -24,9 +16,9 @@ bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) co
   const double allowed2 = allowed * allowed;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = wrap_delta(p.x[i] - x_ref_[i] * L, L, half);
-    const double dy = wrap_delta(p.y[i] - y_ref_[i] * L, L, half);
-    const double dz = wrap_delta(p.z[i] - z_ref_[i] * L, L, half);
+    const double dx = minimum_image(p.x[i] - x_ref_[i] * L, L, half);
+    const double dy = minimum_image(p.y[i] - y_ref_[i] * L, L, half);
+    const double dz = minimum_image(p.z[i] - z_ref_[i] * L, L, half);
     if (!(dx * dx + dy * dy + dz * dz <= allowed2)) return true;  // also NaN: the build reports it
   }
   return false;
@@ -64,9 +56,9 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
   start.assign(n + 1, 0);
   j.clear();
   auto is_neighbor = [&](std::size_t a, std::size_t b) {
-    const double dx = wrap_delta(p.x[a] - p.x[b], L, half);
-    const double dy = wrap_delta(p.y[a] - p.y[b], L, half);
-    const double dz = wrap_delta(p.z[a] - p.z[b], L, half);
+    const double dx = minimum_image(p.x[a] - p.x[b], L, half);
+    const double dy = minimum_image(p.y[a] - p.y[b], L, half);
+    const double dz = minimum_image(p.z[a] - p.z[b], L, half);
     const double cut = p.radius[a] + p.radius[b] + skin_;
     return dx * dx + dy * dy + dz * dz < cut * cut;
   };

@@ -11,13 +11,9 @@
 #include <vector>
 
 #include "sim/engine/particles.hpp"
+#include "sim/engine/periodic_cube.hpp"
 
 namespace mm::sim {
-
-struct PeriodicCube {
-  double length = 1.0;
-  double volume() const { return length * length * length; }
-};
 
 class NeighborList {
  public:

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "csv_rows.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
 
@@ -35,20 +36,9 @@ std::map<long, std::pair<double, double>> read_lammps_thermo(const std::string& 
 }
 
 std::map<long, std::pair<double, double>> read_ours(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
   std::map<long, std::pair<double, double>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(ls, c, ',');) row[names.at(k++)] = c;
-    rows[std::stol(row["step"])] = {std::stod(row["e_kin"]), std::stod(row["p"])};
-  }
+  for (const auto& row : mm::sim::test::read_csv_rows(path))
+    rows[std::stol(row.at("step"))] = {std::stod(row.at("e_kin")), std::stod(row.at("p"))};
   return rows;
 }
 }  // namespace

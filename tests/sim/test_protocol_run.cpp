@@ -9,30 +9,13 @@
 #include <sstream>
 
 #include "coarse/io/h5md_reader.hpp"
+#include "csv_rows.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
 
 using namespace mm::sim;
 
 namespace {
-std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(ls, c, ',');) row[names.at(k++)] = c;
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 Scene small_scene(double mu) {
   Scene s;
   s.path = "test";
@@ -67,7 +50,7 @@ TEST(ProtocolRun, PhasesReachTheirTargetsAndTheBoxFollowsTheStrainRate) {
     std::filesystem::remove_all(dir);
     const Scene scene = small_scene(mu);
     run_scene(scene, {dir.string(), false, false});
-    const auto rows = read_csv((dir / "observables.csv").string());
+    const auto rows = mm::sim::test::read_csv_rows((dir / "observables.csv").string());
     ASSERT_GT(rows.size(), 10u);
     // last row of each phase: the target volume fraction
     std::map<int, double> last_nu;
@@ -153,7 +136,7 @@ TEST(ProtocolRun, AContinuedRunStartsFromTheLastFrameOfATrajectory) {
   relax.duration = 0.0037 * 10;
   second.protocol = {relax};
   run_scene(second, {b.string(), false, false});
-  const auto rows = read_csv((b / "observables.csv").string());
+  const auto rows = mm::sim::test::read_csv_rows((b / "observables.csv").string());
   ASSERT_FALSE(rows.empty());
   EXPECT_NEAR(std::stod(rows.front().at("nu")), 0.55, 1e-10);  // CSV keeps 12 digits
 }
