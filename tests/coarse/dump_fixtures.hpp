@@ -2,6 +2,7 @@
 // Shared helpers of the dump-reader tests: fixture paths, reference tables, temp files.
 #include <Eigen/Core>
 #include <array>
+#include <cctype>
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -19,7 +20,8 @@ inline std::vector<std::vector<double>> read_table(const std::string& path) {
   std::vector<std::vector<double>> rows;
   std::string line;
   while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#' || std::isalpha(static_cast<unsigned char>(line[first]))) continue;
     std::istringstream s(line);
     std::vector<double> row;
     std::string tok;
