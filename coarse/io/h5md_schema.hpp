@@ -37,8 +37,8 @@ inline constexpr std::array<ScalarColumn, 2> kScalarColumns{{
 
 // Target chunk sizes: large arrays ~256 KiB per chunk; per-frame scalars 1024 rows (8 KiB), so a
 // short trajectory does not pay a large chunk per series.
-inline constexpr std::size_t kArrayChunkBytes = 256 * 1024;
-inline constexpr std::size_t kSeriesChunkBytes = 8 * 1024;
+inline constexpr std::size_t kArrayChunkBytes = 64 * 1024;
+inline constexpr std::size_t kSeriesChunkBytes = 4 * 1024;
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
