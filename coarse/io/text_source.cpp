@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -20,7 +21,6 @@ TextSource::TextSource(const std::string& path) : path_(path) {
   if (ec) throw ParseError(fmt::format("{}: cannot open ({})", path, ec.message()));
   gzFile f = gzopen(path.c_str(), "rb");
   if (!f) throw ParseError(fmt::format("{}: cannot open", path));
-  gzbuffer(f, 1u << 17);
   file_ = f;
   unsigned char magic[2] = {0, 0};
   const bool gz = [&] {
@@ -37,30 +37,50 @@ TextSource::~TextSource() {
   if (file_) gzclose(static_cast<gzFile>(file_));
 }
 
-bool TextSource::next(std::string_view& line) {
+bool TextSource::fill() {
+  if (eof_) return false;
   gzFile f = static_cast<gzFile>(file_);
+  if (chunk_.empty()) chunk_.resize(1u << 16);
+  const int got = gzread(f, chunk_.data(), static_cast<unsigned>(chunk_.size()));
+  if (got < 0) {
+    int err = Z_OK;
+    const char* msg = gzerror(f, &err);
+    throw ParseError(fmt::format("{}:{}: read error after this line ({})", path_, line_, msg));
+  }
+  chunk_pos_ = 0;
+  chunk_end_ = static_cast<std::size_t>(got);
+  if (got == 0) {
+    int err = Z_OK;
+    const char* msg = gzerror(f, &err);  // a truncated gzip stream ends with an error, not EOF
+    if (err != Z_OK && err != Z_STREAM_END)
+      throw ParseError(fmt::format("{}:{}: read error after this line ({})", path_, line_, msg));
+    eof_ = true;
+    return false;
+  }
+  return true;
+}
+
+bool TextSource::next(std::string_view& line) {
   buffer_.clear();
-  char chunk[8192];
   bool got = false;
-  while (gzgets(f, chunk, sizeof chunk)) {
+  for (;;) {
+    if (chunk_pos_ == chunk_end_ && !fill()) break;
     got = true;
-    const std::size_t n = std::char_traits<char>::length(chunk);
-    buffer_.append(chunk, n);
-    if (n > 0 && chunk[n - 1] == '\n') break;
+    const char* begin = chunk_.data() + chunk_pos_;
+    const char* end = chunk_.data() + chunk_end_;
+    const char* nl = static_cast<const char*>(std::memchr(begin, '\n', static_cast<std::size_t>(end - begin)));
+    const char* stop = nl ? nl : end;
+    buffer_.append(begin, static_cast<std::size_t>(stop - begin));
+    chunk_pos_ = static_cast<std::size_t>(stop - chunk_.data()) + (nl ? 1 : 0);
     if (buffer_.size() > kMaxLineBytes) {
       ++line_;
       fail("line longer than 1 MiB: not a text dump");
     }
+    if (nl) break;
   }
-  if (!got) {
-    int err = Z_OK;
-    const char* msg = gzerror(f, &err);
-    if (err != Z_OK && err != Z_STREAM_END)
-      throw ParseError(fmt::format("{}:{}: read error after this line ({})", path_, line_, msg));
-    return false;
-  }
+  if (!got) return false;
   ++line_;
-  while (!buffer_.empty() && (buffer_.back() == '\n' || buffer_.back() == '\r')) buffer_.pop_back();
+  while (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
   if (buffer_.find('\0') != std::string::npos) fail("NUL byte: binary data, not a text dump");
   line = buffer_;
   return true;

@@ -37,7 +37,11 @@ class TextSource {
  private:
   void* file_ = nullptr;  // gzFile
   std::string path_;
+  bool fill();  // more decompressed bytes into chunk_; false at end of file
   std::string buffer_;
+  std::vector<char> chunk_;
+  std::size_t chunk_pos_ = 0, chunk_end_ = 0;
+  bool eof_ = false;
   std::size_t line_ = 0;
   std::uint64_t byte_bound_ = 0;
 };

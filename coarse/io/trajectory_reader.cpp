@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <map>
 
+#include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/lammps_atoms.hpp"
 #include "coarse/io/lammps_dump.hpp"
 #include "coarse/io/lammps_local.hpp"
@@ -155,8 +156,13 @@ std::vector<Snapshot> read_trajectory(const std::string& path, const ReadOptions
       }
       return read_mercury(data, options);
     }
-    case DumpFormat::h5md:
-      throw ParseError(fmt::format("{}: H5MD trajectory: read it with the H5MD reader (coarse/io/h5md_*)", path));
+    case DumpFormat::h5md: {
+      const H5mdReader reader(path);
+      std::vector<Snapshot> out;
+      out.reserve(reader.frame_count());
+      for (std::size_t k = 0; k < reader.frame_count(); ++k) out.push_back(reader.read_frame(k));
+      return out;
+    }
     case DumpFormat::automatic:
       break;
   }
