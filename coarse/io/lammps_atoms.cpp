@@ -86,7 +86,11 @@ Snapshot snapshot_from_atoms(const LammpsFrame& f, const ReadOptions& options) {
     const double m = cmass >= 0 ? f.at(r, cmass) : options.density * 4.0 / 3.0 * M_PI * a * a * a;
     if (!(m > 0.0)) throw ParseError(fmt::format("{}: mass {} of atom {} is not positive", f.where(r), m, ids[r]));
     p.mass.push_back(m);
-    if (ctype >= 0) p.type.push_back(static_cast<int>(integer_value(f, r, ctype, "type")));
+    if (ctype >= 0) {
+      const std::int64_t t = integer_value(f, r, ctype, "type");
+      if (t < 0 || t > 1000000) throw ParseError(fmt::format("{}: atom type {} out of range", f.where(r), t));
+      p.type.push_back(static_cast<int>(t));
+    }
   }
   return s;
 }

@@ -18,7 +18,7 @@ namespace {
 
 int column_of(const LammpsFrame& f, const std::string& ref, const std::string& spec) {
   if (!ref.empty() && ref.find_first_not_of("0123456789") == std::string::npos) {
-    const int k = std::stoi(ref);
+    const int k = ref.size() > 6 ? 0 : std::stoi(ref);
     if (k < 1 || k > static_cast<int>(f.columns.size()))
       fail(f, fmt::format("contact column {} (from `{}`): the table has columns 1..{}", k, spec, f.columns.size()));
     return k - 1;

@@ -133,7 +133,9 @@ MercuryRestart read_mercury_restart(const std::string& path) {
       if (!(rho > 0.0)) src.fail(fmt::format("species density {} is not positive", rho));
       out.species_density.push_back(rho);
     } else if (tok[0] == "Boundaries" && tok.size() == 2) {
-      boundaries_left = static_cast<std::size_t>(parse_int(src, tok[1], "number of boundaries"));
+      const std::int64_t nb = parse_int(src, tok[1], "number of boundaries");
+      if (nb < 0) src.fail(fmt::format("negative number of boundaries {}", nb));
+      boundaries_left = static_cast<std::size_t>(nb);
       in_boundaries = boundaries_left > 0;
     } else if (in_boundaries) {
       out.boundaries.emplace_back(tok[0]);
@@ -150,10 +152,13 @@ MercuryRestart read_mercury_restart(const std::string& path) {
       }
       if (--boundaries_left == 0) in_boundaries = false;
     } else if (tok[0] == "BaseParticle" || tok[0] == "SphericalParticle") {
-      const auto id = static_cast<std::int64_t>(value_after("id", 1));
-      const auto sp = static_cast<int>(value_after("indSpecies", 1));
-      if (id < 0 || id > static_cast<std::int64_t>(src.max_lines(20)))
-        src.fail(fmt::format("particle id {} out of range for this file", id));
+      const double did = value_after("id", 1), dsp = value_after("indSpecies", 1);
+      // range checks before the casts: a double outside the integer range is undefined behaviour
+      if (!(did >= 0 && did <= static_cast<double>(src.max_lines(20))) || did != std::floor(did))
+        src.fail(fmt::format("particle id {} is not an index this file can hold", did));
+      if (!(dsp >= 0 && dsp < 1e6) || dsp != std::floor(dsp)) src.fail(fmt::format("indSpecies {} is not a species index", dsp));
+      const auto id = static_cast<std::int64_t>(did);
+      const auto sp = static_cast<int>(dsp);
       if (out.particle_species.size() <= static_cast<std::size_t>(id)) out.particle_species.resize(id + 1, -1);
       out.particle_species[id] = sp;
     }
@@ -202,7 +207,9 @@ std::vector<Snapshot> read_mercury(const std::string& data_path, const ReadOptio
       if (!(s.box.hi[a] > s.box.lo[a])) src.fail(fmt::format("box axis {}: max {} not above min {}", "xyz"[a], s.box.hi[a], s.box.lo[a]));
     }
     s.box.periodic = restart_path.empty() ? std::array<bool, 3>{false, false, false} : restart.box.periodic;
-    s.step = restart.time_step > 0.0 ? std::llround(s.time / restart.time_step) : static_cast<std::int64_t>(out.size());
+    const double steps = restart.time_step > 0.0 ? s.time / restart.time_step : static_cast<double>(out.size());
+    if (!(std::abs(steps) < 9e15)) src.fail(fmt::format("time {} / time step {} is not a step number", s.time, restart.time_step));
+    s.step = std::llround(steps);
     s.source = fmt::format("{}:{} (t = {})", data_path, src.line_number(), s.time);
     Particles& p = s.particles;
     const auto count = static_cast<std::size_t>(n);
