@@ -99,5 +99,20 @@ TEST(LammpsPressure, ContactsPerAtomMatchComputeContactAtom) {
   }
 }
 
+TEST(LammpsPressure, PairGranularUsesTheSameLocalLayout) {
+  // pair_style granular (hooke, damping velocity, linear_history: peers/lammps/bench.in's
+  // physics) writes pair/local fx fy fz = normal and p1 p2 p3 = tangential force, like
+  // gran/hooke/history (tests/data/lammps/granular.in).
+  io::ReadOptions o;
+  o.contacts = data("lammps/granular_contacts.dump");
+  const auto snaps = io::read_trajectory(data("lammps/granular_atoms.dump"), o);
+  const auto ref = test::read_table(data("lammps/granular_pressure.txt"));
+  ASSERT_EQ(snaps.size(), 1u);
+  ASSERT_EQ(ref.size(), 1u);
+  const BoxAverage b = box_average(snaps[0], {.subtract_mean_velocity = false});
+  expect_tensor_near(test::lammps_order(b.contact_stress), ref[0], 7, 1e-6);
+  expect_tensor_near(test::lammps_order(b.stress), ref[0], 1, 1e-6);
+}
+
 }  // namespace
 }  // namespace mm::coarse
