@@ -1,6 +1,8 @@
 #include "coarse/io/convert.hpp"
 
+#include <filesystem>
 #include <fmt/format.h>
+#include <stdexcept>
 
 #include "coarse/io/h5md_writer.hpp"
 #include "coarse/io/trajectory_reader.hpp"
@@ -12,18 +14,29 @@ ConvertReport convert_to_h5md(const std::string& input, const std::string& out, 
   rep.format = options.format == DumpFormat::automatic ? detect_format(input) : options.format;
   ReadOptions o = options;
   o.format = rep.format;
-  const std::vector<Snapshot> frames = read_trajectory(input, o);
+  if (!overwrite && std::filesystem::exists(out))
+    throw std::runtime_error(fmt::format("{}: exists; give --overwrite to replace it", out));
+  const auto source = open_trajectory(input, o);  // one frame in memory at a time
+  // Written beside `out` and renamed at the end: a bad frame leaves no half-converted file.
+  const std::string part = out + ".part";
   H5mdWriterOptions w;
-  w.overwrite = overwrite;
+  w.overwrite = true;
   w.creator = "micromacro convert";
-  H5mdWriter writer(out, w);
-  for (const Snapshot& s : frames) {
-    writer.append(s);
-    rep.contacts += s.contacts ? s.contacts->size() : 0;
+  try {
+    H5mdWriter writer(part, w);
+    Snapshot s;
+    while (source->next(s)) {
+      writer.append(s);
+      if (rep.frames++ == 0) rep.particles = s.particles.size();
+      rep.contacts += s.contacts ? s.contacts->size() : 0;
+    }
+    writer.close();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(part, ec);
+    throw;
   }
-  writer.close();
-  rep.frames = frames.size();
-  rep.particles = frames.empty() ? 0 : frames.front().particles.size();
+  std::filesystem::rename(part, out);
   return rep;
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <memory>
+#include <optional>
 #include <unordered_set>
 
 #include "coarse/io/text_source.hpp"
@@ -168,15 +170,21 @@ MercuryRestart read_mercury_restart(const std::string& path) {
   return out;
 }
 
-std::vector<Snapshot> read_mercury(const std::string& data_path, const ReadOptions& options, MercuryReport* report) {
+struct MercurySource::Impl {
+  std::string data_path;
+  ReadOptions options;
   MercuryReport rep;
-  const std::string restart_path = sibling(data_path, ".restart");
-  const std::string fstat_path = options.contacts.empty() ? sibling(data_path, ".fstat") : options.contacts;
-  rep.restart = restart_path;
-  rep.fstat = fstat_path;
   MercuryRestart restart;
-  if (!restart_path.empty()) restart = read_mercury_restart(restart_path);
-  auto density_of = [&](std::size_t id) -> double {
+  bool have_restart = false;
+  TextSource src;
+  std::unique_ptr<FstatReader> fstat;
+  std::optional<FstatSnapshot> pending;  // fstat snapshot read but not yet matched
+  bool fstat_done = false;
+  std::vector<std::string_view> tok;
+
+  Impl(const std::string& path, const ReadOptions& o) : data_path(path), options(o), src(path) {}
+
+  double density_of(std::size_t id) const {
     if (options.density > 0.0) return options.density;
     if (restart.species_density.empty())
       throw ParseError(fmt::format("{}: no .restart beside it for the species density: give --density", data_path));
@@ -184,30 +192,57 @@ std::vector<Snapshot> read_mercury(const std::string& data_path, const ReadOptio
     if (id < restart.particle_species.size() && restart.particle_species[id] >= 0 &&
         static_cast<std::size_t>(restart.particle_species[id]) < restart.species_density.size())
       return restart.species_density[restart.particle_species[id]];
-    throw ParseError(fmt::format("{}: particle {} has no species in {}: give --density", data_path, id, restart_path));
-  };
+    throw ParseError(fmt::format("{}: particle {} has no species in {}: give --density", data_path, id, rep.restart));
+  }
 
-  TextSource src(data_path);
-  std::vector<std::string_view> tok;
-  std::string_view line;
-  std::vector<Snapshot> out;
-  while (src.next(line)) {
-    split_tokens(line, tok);
-    if (tok.empty()) continue;
+  bool next_fstat() {
+    if (!fstat || fstat_done) return false;
+    FstatSnapshot f;
+    fstat->rows_line_.clear();
+    if (!fstat->next(f)) { fstat_done = true; return false; }
+    pending = std::move(f);
+    return true;
+  }
+
+  // Contacts of the fstat snapshot at the time of s, skipping (and counting) earlier ones.
+  void attach_contacts(Snapshot& s) {
+    for (;;) {
+      if (!pending && !next_fstat()) return;
+      if (same_time(pending->time, s.time)) {
+        s.contacts = fstat_contacts(*pending, s, rep.fstat, fstat->rows_line_, rep);
+        pending.reset();
+        return;
+      }
+      if (pending->time > s.time) return;  // belongs to a later .data snapshot
+      ++rep.unpaired;
+      pending.reset();
+    }
+  }
+
+  bool next(Snapshot& s) {
+    std::string_view line;
+    do {
+      if (!src.next(line)) {
+        while (pending || next_fstat()) { ++rep.unpaired; pending.reset(); }
+        if (rep.snapshots == 0) throw ParseError(fmt::format("{}: no snapshot", data_path));
+        return false;
+      }
+      split_tokens(line, tok);
+    } while (tok.empty());
     if (tok.size() == 6) src.fail("2D MercuryDPM data (header N time xmin ymin xmax ymax): only 3D is supported");
     if (tok.size() != 8) src.fail(fmt::format("{} values; a .data snapshot header has 8 (N time xmin ymin zmin xmax ymax zmax)", tok.size()));
     const std::int64_t n = parse_int(src, tok[0], "number of particles");
     if (n < 0 || static_cast<std::size_t>(n) > src.max_lines(28))
       src.fail(fmt::format("header says {} particles but the file can hold at most {}", n, src.max_lines(28)));
-    Snapshot s;
+    s = Snapshot{};
     s.time = parse_double(src, tok[1], "time");
     for (int a = 0; a < 3; ++a) {
       s.box.lo[a] = parse_double(src, tok[2 + a], "xmin/ymin/zmin");
       s.box.hi[a] = parse_double(src, tok[5 + a], "xmax/ymax/zmax");
       if (!(s.box.hi[a] > s.box.lo[a])) src.fail(fmt::format("box axis {}: max {} not above min {}", "xyz"[a], s.box.hi[a], s.box.lo[a]));
     }
-    s.box.periodic = restart_path.empty() ? std::array<bool, 3>{false, false, false} : restart.box.periodic;
-    const double steps = restart.time_step > 0.0 ? s.time / restart.time_step : static_cast<double>(out.size());
+    s.box.periodic = have_restart ? restart.box.periodic : std::array<bool, 3>{false, false, false};
+    const double steps = restart.time_step > 0.0 ? s.time / restart.time_step : static_cast<double>(rep.snapshots);
     if (!(std::abs(steps) < 9e15)) src.fail(fmt::format("time {} / time step {} is not a step number", s.time, restart.time_step));
     s.step = std::llround(steps);
     s.source = fmt::format("{}:{} (t = {})", data_path, src.line_number(), s.time);
@@ -227,27 +262,36 @@ std::vector<Snapshot> read_mercury(const std::string& data_path, const ReadOptio
       p.angular_velocity.emplace_back(v[10], v[11], v[12]);
       p.mass.push_back(density_of(k) * 4.0 / 3.0 * M_PI * v[6] * v[6] * v[6]);
     }
-    out.push_back(std::move(s));
+    attach_contacts(s);
+    ++rep.snapshots;
+    return true;
   }
-  if (out.empty()) throw ParseError(fmt::format("{}: no snapshot", data_path));
+};
 
-  if (!fstat_path.empty()) {
-    FstatReader fr(fstat_path);
-    FstatSnapshot snap;
-    std::size_t next = 0;
-    while (fr.next(snap)) {
-      while (next < out.size() && out[next].time < snap.time && !same_time(out[next].time, snap.time)) ++next;
-      if (next < out.size() && same_time(out[next].time, snap.time)) {
-        out[next].contacts = fstat_contacts(snap, out[next], fstat_path, fr.rows_line_, rep);
-        ++next;
-      } else {
-        ++rep.unpaired;
-      }
-      fr.rows_line_.clear();
-    }
+MercurySource::MercurySource(const std::string& data_path, const ReadOptions& options)
+    : impl_(std::make_unique<Impl>(data_path, options)) {
+  Impl& m = *impl_;
+  m.rep.restart = sibling(data_path, ".restart");
+  m.rep.fstat = options.contacts.empty() ? sibling(data_path, ".fstat") : options.contacts;
+  if (!m.rep.restart.empty()) {
+    m.restart = read_mercury_restart(m.rep.restart);
+    m.have_restart = true;
   }
-  rep.snapshots = out.size();
-  if (report) *report = rep;
+  if (!m.rep.fstat.empty()) m.fstat = std::make_unique<FstatReader>(m.rep.fstat);
+}
+
+MercurySource::~MercurySource() = default;
+
+bool MercurySource::next(Snapshot& s) { return impl_->next(s); }
+
+const MercuryReport& MercurySource::report() const { return impl_->rep; }
+
+std::vector<Snapshot> read_mercury(const std::string& data_path, const ReadOptions& options, MercuryReport* report) {
+  MercurySource source(data_path, options);
+  std::vector<Snapshot> out;
+  Snapshot s;
+  while (source.next(s)) out.push_back(std::move(s));
+  if (report) *report = source.report();
   return out;
 }
 

@@ -2,6 +2,7 @@
 // MercuryDPM output: `.data` (particles), `.fstat` (contacts), `.restart` (box, species,
 // periodicity, time step). Formats and sign conventions: docs/dump-formats.md.
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,20 @@ MercuryRestart read_mercury_restart(const std::string& path);
 struct MercuryReport {
   std::size_t snapshots = 0, contact_lines = 0, wall_contacts = 0, unpaired = 0;
   std::string restart, fstat;  // files used ("" when absent)
+};
+
+// Frame by frame: the .data snapshot and the .fstat snapshot of the same time (both files are read
+// forwards once; fstat snapshots of times without a .data snapshot are skipped and counted).
+class MercurySource {
+ public:
+  MercurySource(const std::string& data_path, const ReadOptions& options);
+  ~MercurySource();
+  bool next(Snapshot& s);  // false after the last snapshot
+  const MercuryReport& report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Reads path.data, and beside it (same stem) path.fstat and path.restart when present (or

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
-#include <map>
+#include <memory>
+#include <optional>
 
 #include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/lammps_atoms.hpp"
@@ -98,75 +99,151 @@ DumpFormat detect_format(const std::string& path) {
 
 namespace {
 
-std::vector<Snapshot> read_lammps(const std::string& path, const ReadOptions& options, DumpFormat format) {
-  std::vector<Snapshot> out;
-  for (const std::string& file : expand_pattern(path)) {
-    LammpsDumpReader reader(file);
-    LammpsFrame f;
-    while (reader.next(f)) {
-      if (f.label != "ATOMS")
-        throw ParseError(fmt::format("{}:{}: `ITEM: NUMBER OF {}`: this is a dump local (contacts); give it as the "
-                                     "contact file (--contacts) of an atom dump", file, f.first_line, f.label));
-      out.push_back(snapshot_from_atoms(f, options));
-    }
+// LAMMPS/LIGGGHTS atom frames (one file, or a pattern's files in step order), with the contact
+// frame of the same step from the contact file(s), both read forwards once.
+class LammpsSource final : public SnapshotSource {
+ public:
+  LammpsSource(const std::string& path, const ReadOptions& options, DumpFormat format)
+      : path_(path), options_(options), files_(expand_pattern(path)) {
+    spec_ = options.contact_columns;
+    if (spec_.empty() && format == DumpFormat::liggghts) spec_ = "liggghts";
+    if (!options.contacts.empty()) contact_files_ = expand_pattern(options.contacts);
   }
-  if (out.empty()) throw ParseError(fmt::format("{}: no frame", path));
-  if (options.contacts.empty()) return out;
 
-  std::map<std::int64_t, std::size_t> by_step;
-  for (std::size_t k = 0; k < out.size(); ++k)
-    if (!by_step.emplace(out[k].step, k).second)
-      throw ParseError(fmt::format("{}: step {} appears twice in the atom dump: contacts cannot be matched", out[k].source, out[k].step));
-  std::string spec = options.contact_columns;
-  if (spec.empty() && format == DumpFormat::liggghts) spec = "liggghts";
-  std::size_t matched = 0;
-  for (const std::string& file : expand_pattern(options.contacts)) {
-    LammpsDumpReader reader(file);
+  bool next(Snapshot& s) override {
     LammpsFrame f;
-    while (reader.next(f)) {
-      const auto it = by_step.find(f.step);
-      if (it == by_step.end()) continue;  // contacts of a step without atoms
-      Snapshot& s = out[it->second];
-      s.contacts = contacts_from_local(f, resolve_contact_columns(spec, f), s, options);
-      ++matched;
+    for (;;) {
+      if (!reader_) {
+        if (file_ == files_.size()) return finish();
+        reader_ = std::make_unique<LammpsDumpReader>(files_[file_++]);
+      }
+      if (reader_->next(f)) break;
+      reader_.reset();
+    }
+    if (f.label != "ATOMS")
+      throw ParseError(fmt::format("{}:{}: `ITEM: NUMBER OF {}`: this is a dump local (contacts); give it as the "
+                                   "contact file (--contacts) of an atom dump", f.path, f.first_line, f.label));
+    if (frames_ > 0 && f.step <= last_step_)
+      throw ParseError(fmt::format("{}:{}: step {} after step {}: atom frames must come in increasing step order",
+                                   f.path, f.first_line, f.step, last_step_));
+    last_step_ = f.step;
+    ++frames_;
+    s = snapshot_from_atoms(f, options_);
+    if (!contact_files_.empty()) attach_contacts(s);
+    return true;
+  }
+
+ private:
+  bool next_contact_frame() {
+    for (;;) {
+      if (!contact_reader_) {
+        if (contact_file_ == contact_files_.size()) return false;
+        contact_reader_ = std::make_unique<LammpsDumpReader>(contact_files_[contact_file_++]);
+      }
+      LammpsFrame c;
+      if (contact_reader_->next(c)) {
+        if (pending_seen_ && c.step < pending_step_)
+          throw ParseError(fmt::format("{}:{}: contact step {} after step {}: contact frames must come in increasing step order",
+                                       c.path, c.first_line, c.step, pending_step_));
+        pending_seen_ = true;
+        pending_step_ = c.step;
+        pending_ = std::move(c);
+        return true;
+      }
+      contact_reader_.reset();
     }
   }
-  if (matched == 0)
-    throw ParseError(fmt::format("{}: no contact frame has the step of an atom frame of {}", options.contacts, path));
-  return out;
+
+  void attach_contacts(Snapshot& s) {
+    for (;;) {
+      if (!pending_ && !next_contact_frame()) return;
+      if (pending_->step == s.step) {
+        s.contacts = contacts_from_local(*pending_, resolve_contact_columns(spec_, *pending_), s, options_);
+        pending_.reset();
+        ++matched_;
+        return;
+      }
+      if (pending_->step > s.step) return;  // a later atom frame's contacts
+      pending_.reset();                     // contacts of a step without atoms
+    }
+  }
+
+  bool finish() {
+    if (frames_ == 0) throw ParseError(fmt::format("{}: no frame", path_));
+    if (!contact_files_.empty() && matched_ == 0)
+      throw ParseError(fmt::format("{}: no contact frame has the step of an atom frame of {}", options_.contacts, path_));
+    return false;
+  }
+
+  std::string path_;
+  ReadOptions options_;
+  std::vector<std::string> files_, contact_files_;
+  std::string spec_;
+  std::size_t file_ = 0, contact_file_ = 0, frames_ = 0, matched_ = 0;
+  std::int64_t last_step_ = 0, pending_step_ = 0;
+  bool pending_seen_ = false;
+  std::unique_ptr<LammpsDumpReader> reader_, contact_reader_;
+  std::optional<LammpsFrame> pending_;
+};
+
+class MercuryTrajectory final : public SnapshotSource {
+ public:
+  MercuryTrajectory(const std::string& data, const ReadOptions& o) : source_(data, o) {}
+  bool next(Snapshot& s) override { return source_.next(s); }
+
+ private:
+  MercurySource source_;
+};
+
+class H5mdTrajectory final : public SnapshotSource {
+ public:
+  explicit H5mdTrajectory(const std::string& path) : reader_(path) {}
+  bool next(Snapshot& s) override {
+    if (frame_ == reader_.frame_count()) return false;
+    s = reader_.read_frame(frame_++);
+    return true;
+  }
+
+ private:
+  H5mdReader reader_;
+  std::size_t frame_ = 0;
+};
+
+// The .data beside a MercuryDPM .fstat or .restart given as input.
+std::string mercury_data_path(const std::string& path) {
+  const fs::path p(path);
+  const std::string ext = p.extension() == ".gz" ? p.stem().extension().string() : p.extension().string();
+  if (ext != ".fstat" && ext != ".restart") return path;
+  fs::path d = p;
+  if (d.extension() == ".gz") d.replace_extension();
+  d.replace_extension(".data");
+  return fs::exists(d) ? d.string() : d.string() + ".gz";
 }
 
 }  // namespace
 
-std::vector<Snapshot> read_trajectory(const std::string& path, const ReadOptions& options) {
-  DumpFormat format = options.format == DumpFormat::automatic ? detect_format(path) : options.format;
+std::unique_ptr<SnapshotSource> open_trajectory(const std::string& path, const ReadOptions& options) {
+  const DumpFormat format = options.format == DumpFormat::automatic ? detect_format(path) : options.format;
   switch (format) {
     case DumpFormat::lammps:
     case DumpFormat::liggghts:
-      return read_lammps(path, options, format);
-    case DumpFormat::mercurydpm: {
-      fs::path p(path);
-      std::string data = path;
-      const std::string ext = p.extension() == ".gz" ? p.stem().extension().string() : p.extension().string();
-      if (ext == ".fstat" || ext == ".restart") {  // given the companion: read the .data beside it
-        fs::path d = p;
-        if (d.extension() == ".gz") d.replace_extension();
-        d.replace_extension(".data");
-        data = fs::exists(d) ? d.string() : d.string() + ".gz";
-      }
-      return read_mercury(data, options);
-    }
-    case DumpFormat::h5md: {
-      const H5mdReader reader(path);
-      std::vector<Snapshot> out;
-      out.reserve(reader.frame_count());
-      for (std::size_t k = 0; k < reader.frame_count(); ++k) out.push_back(reader.read_frame(k));
-      return out;
-    }
+      return std::make_unique<LammpsSource>(path, options, format);
+    case DumpFormat::mercurydpm:
+      return std::make_unique<MercuryTrajectory>(mercury_data_path(path), options);
+    case DumpFormat::h5md:
+      return std::make_unique<H5mdTrajectory>(path);
     case DumpFormat::automatic:
       break;
   }
   throw ParseError(fmt::format("{}: no reader for format {}", path, to_string(format)));
+}
+
+std::vector<Snapshot> read_trajectory(const std::string& path, const ReadOptions& options) {
+  const auto source = open_trajectory(path, options);
+  std::vector<Snapshot> out;
+  Snapshot s;
+  while (source->next(s)) out.push_back(std::move(s));
+  return out;
 }
 
 }  // namespace mm::coarse::io

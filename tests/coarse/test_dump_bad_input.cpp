@@ -72,6 +72,10 @@ TEST(DumpBadInput, LammpsAtomDumps) {
   expect_error(error_of(std::string("ITEM: TIMESTEP\n1\0 2\n", 19)), "atoms.dump:2:", "NUL byte");
   expect_error(error_of(std::string(kHeader) + "1 1 1 1 1 0.5 1\nITEM: TIMESTEP\n"), "atoms.dump:11:", "after 1 of the 2");
   expect_error(error_of(std::string(3u << 20, 'x')), "atoms.dump:1:", "longer than 1 MiB");
+  // frames are streamed: steps must increase
+  std::string earlier = ok;
+  earlier.replace(earlier.find("\n100\n"), 5, "\n50\n");
+  expect_error(error_of(ok + earlier), "atoms.dump:12:", "step 50 after step 100");
 }
 
 TEST(DumpBadInput, LammpsContactDumps) {

@@ -57,6 +57,8 @@ TEST(DumpConvert, MercuryThroughTheProgram) {
                            (tmp.dir / "log2.txt").string() + " 2>&1";
   EXPECT_NE(std::system(cmd2.c_str()), 0);
   EXPECT_NE(test::slurp((tmp.dir / "log2.txt").string()).find("bad.dump:2:"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(tmp.dir / "x.h5"));
+  EXPECT_FALSE(std::filesystem::exists(tmp.dir / "x.h5.part"));
 }
 
 }  // namespace
