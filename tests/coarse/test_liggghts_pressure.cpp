@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <unordered_map>
 
 #include "coarse/fields/box_average.hpp"
 #include "coarse/io/lammps_dump.hpp"
@@ -63,6 +64,35 @@ TEST(LiggghtsReader, FixedColumnOrderAndConsistentParts) {
   EXPECT_EQ(d.id_i, c.id_i);
   EXPECT_EQ(d.normal, c.normal);
   EXPECT_THROW(io::resolve_contact_columns("liggghts:id,force", frames[0]), io::ParseError);
+}
+
+TEST(LiggghtsReader, DumpModifyLabelAndContactPoint) {
+  // `dump_modify dl label CONTACTS` writes ITEM: NUMBER OF CONTACTS / ITEM: CONTACTS ...; the
+  // compute has every keyword but heatFlux, given in reverse order (label.in): 35 columns.
+  io::ReadOptions o;
+  o.contacts = data("liggghts/label_contacts.dump");
+  o.contact_columns = "liggghts:contactPoint,delta,contactArea,history,torque,force_tangential,force_normal,force,id,vel,pos";
+  const auto snaps = io::read_trajectory(data("liggghts/label_atoms.dump"), o);
+  const auto frames = io::read_lammps_frames(data("liggghts/label_contacts.dump"));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].label, "CONTACTS");
+  ASSERT_EQ(snaps.size(), 1u);
+  const Contacts& c = *snaps[0].contacts;
+  EXPECT_EQ(c.size(), frames[0].rows);
+  ASSERT_EQ(c.contact_point.size(), c.size());
+  std::unordered_map<std::int64_t, std::size_t> idx;
+  for (std::size_t k = 0; k < snaps[0].particles.size(); ++k) idx[snaps[0].particles.id[k]] = k;
+  for (std::size_t k = 0; k < c.size(); ++k) {  // the contact point lies inside particle i
+    const std::size_t i = idx[c.id_i[k]];
+    const Vec3 d = snaps[0].box.minimum_image(c.contact_point[k] - snaps[0].particles.position[i]);
+    EXPECT_LT(d.norm(), snaps[0].particles.radius[i] * 1.0001);
+  }
+  const auto ref = test::read_table(data("liggghts/label_stress.txt"));
+  ASSERT_EQ(ref.size(), 1u);
+  const BoxAverage b = box_average(snaps[0], {.subtract_mean_velocity = false});
+  const auto ours = test::lammps_order(b.stress);
+  const double V = snaps[0].box.volume();
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(ours[k], -ref[0][1 + k] / V, 1e-4 * std::abs(ref[0][1]) / V) << k;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "coarse/io/lammps_dump.hpp"
 #include "coarse/io/lammps_local.hpp"
 #include "coarse/io/mercury.hpp"
+#include "coarse/io/trajectory_reader.hpp"
 
 namespace mm::coarse::fuzz {
 
@@ -48,6 +49,14 @@ inline void run_dump_parsers(const std::uint8_t* bytes, std::size_t size, const 
         }
       }
     }
+  } catch (const io::ParseError&) {
+  }
+  try {  // the streaming matcher, with the input as its own contact file
+    io::ReadOptions t = o;
+    t.format = io::DumpFormat::lammps;
+    t.contacts = input;
+    t.contact_columns = "i=1 j=2 f=3,4,5";
+    io::read_trajectory(input, t);
   } catch (const io::ParseError&) {
   }
   try {
