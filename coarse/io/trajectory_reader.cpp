@@ -85,8 +85,9 @@ DumpFormat detect_format(const std::string& path) {
   if (!src.next(line)) throw ParseError(fmt::format("{}: empty file", first));
   if (line.rfind("ITEM: ", 0) == 0) return DumpFormat::lammps;
   split_tokens(line, tok);
-  if (!tok.empty() && tok[0] == "#") return DumpFormat::mercurydpm;  // an .fstat: its .data is read
-  if (tok[0] == "MercuryDPM") return DumpFormat::mercurydpm;         // a .restart
+  if (tok.empty()) throw ParseError(fmt::format("{}:1: blank first line: unknown dump format; give --format", first));
+  if (tok[0] == "#") return DumpFormat::mercurydpm;           // an .fstat: its .data is read
+  if (tok[0] == "MercuryDPM") return DumpFormat::mercurydpm;  // a .restart
   if (tok.size() == 8) {
     std::string_view second;
     std::vector<std::string_view> tok2;

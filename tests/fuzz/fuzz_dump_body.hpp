@@ -51,6 +51,10 @@ inline void run_dump_parsers(const std::uint8_t* bytes, std::size_t size, const 
     }
   } catch (const io::ParseError&) {
   }
+  try {
+    io::detect_format(input);
+  } catch (const io::ParseError&) {
+  }
   try {  // the streaming matcher, with the input as its own contact file
     io::ReadOptions t = o;
     t.format = io::DumpFormat::lammps;
