@@ -72,6 +72,43 @@ TEST(LammpsReader, PerStepFilesWithScaledPositionsDiameterUnitsAndTime) {
   EXPECT_DOUBLE_EQ(scaled[1].time, 55.5);
 }
 
+TEST(LammpsReader, UnwrappedPositionsGiveTheSameStress) {
+  // xu yu zu leave the box (47 of 200 atoms here); the minimum-image branch makes that irrelevant.
+  io::ReadOptions o;
+  o.contacts = data("lammps/contacts.dump");
+  const auto unwrapped = io::read_trajectory(data("lammps/unwrapped.dump"), o);
+  const auto wrapped = io::read_trajectory(data("lammps/atoms.dump"), o);
+  ASSERT_EQ(unwrapped.size(), wrapped.size());
+  std::size_t outside = 0;
+  for (std::size_t s = 0; s < wrapped.size(); ++s) {
+    for (const Vec3& x : unwrapped[s].particles.position)
+      outside += (x.array() < unwrapped[s].box.lo.array()).any() || (x.array() > unwrapped[s].box.hi.array()).any();
+    const BoxAverage a = box_average(wrapped[s]), b = box_average(unwrapped[s]);
+    EXPECT_LT((a.contact_stress - b.contact_stress).norm(), 1e-10 * a.contact_stress.norm());
+  }
+  EXPECT_GT(outside, 0u);
+}
+
+TEST(LammpsReader, ContactFilesGivenAsAPattern) {
+  // the real contact dump split into one file per step, read back through `contacts.*.dump`
+  test::TempDir tmp("split");
+  const std::string text = test::slurp(data("lammps/contacts.dump"));
+  const std::size_t second = text.find("ITEM: TIMESTEP", 1);
+  tmp.write("contacts.14500.dump", text.substr(0, second));
+  tmp.write("contacts.15000.dump", text.substr(second));
+  io::ReadOptions one, split;
+  one.contacts = data("lammps/contacts.dump");
+  split.contacts = (tmp.dir / "contacts.*.dump").string();
+  const auto a = io::read_trajectory(data("lammps/atoms.dump"), one);
+  const auto b = io::read_trajectory(data("lammps/atoms.dump"), split);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t s = 0; s < a.size(); ++s) {
+    ASSERT_TRUE(b[s].contacts);
+    EXPECT_EQ(a[s].contacts->id_i, b[s].contacts->id_i);
+    EXPECT_EQ(a[s].contacts->force, b[s].contacts->force);
+  }
+}
+
 TEST(LammpsReader, TriclinicBoxIsReadAndTheBoxAverageRefusesIt) {
   io::ReadOptions o;
   o.contacts = data("lammps/triclinic_contacts.dump");
