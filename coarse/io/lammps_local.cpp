@@ -88,7 +88,15 @@ ContactColumns liggghts_columns(const std::string& keywords, const LammpsFrame& 
 }  // namespace
 
 ContactColumns resolve_contact_columns(const std::string& spec_in, const LammpsFrame& f) {
-  std::string spec = spec_in.empty() ? "lammps-granular" : spec_in;
+  if (spec_in.empty()) {
+    try {
+      return resolve_contact_columns("lammps-granular", f);
+    } catch (const ParseError& e) {
+      throw ParseError(std::string(e.what()) + "; this is the default mapping `lammps-granular`: give --columns "
+                                                "(or --format liggghts for a pair/gran/local dump)");
+    }
+  }
+  std::string spec = spec_in;
   if (spec == "lammps-granular") spec = "i=c_pl[1] j=c_pl[2] fn=c_pp[2],c_pp[3],c_pp[4] ft=c_pp[5],c_pp[6],c_pp[7]";
   if (spec == "liggghts") spec = "liggghts:pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta";
   if (spec.rfind("liggghts:", 0) == 0) return liggghts_columns(spec.substr(9), f, spec);

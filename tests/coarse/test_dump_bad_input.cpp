@@ -70,6 +70,7 @@ TEST(DumpBadInput, LammpsAtomDumps) {
   expect_error(error_of("ITEM: TIMESTEP\n100\nITEM: WHATEVER\n"), "atoms.dump:3:", "unknown item");
   expect_error(error_of(std::string("junk\n")), "atoms.dump:1:", "unknown dump format");
   expect_error(error_of(std::string("\nITEM: TIMESTEP\n")), "atoms.dump:1:", "blank first line");
+  expect_error(error_of(std::string("\r")), "atoms.dump:1:", "blank first line");  // a libFuzzer find
   expect_error(error_of(std::string("ITEM: TIMESTEP\n1\0 2\n", 19)), "atoms.dump:2:", "NUL byte");
   expect_error(error_of(std::string(kHeader) + "1 1 1 1 1 0.5 1\nITEM: TIMESTEP\n"), "atoms.dump:11:", "after 1 of the 2");
   expect_error(error_of(std::string(3u << 20, 'x')), "atoms.dump:1:", "longer than 1 MiB");
