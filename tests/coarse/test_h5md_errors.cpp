@@ -9,6 +9,8 @@
 
 #include <fstream>
 #include <iterator>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace mm::coarse {
 namespace {
@@ -221,6 +223,51 @@ TEST(H5mdReaderErrors, HugeDeclaredParticleCountWithoutDataIsRefused) {
   }
   const std::string msg = error_of([&] { H5mdReader r(file); });
   EXPECT_TRUE(contains(msg, file) && contains(msg, "corrupt file")) << msg;
+}
+
+TEST(H5mdReaderErrors, BitFlipsInMetadataGiveErrorsNotCrashes) {
+  // A small file keeps its metadata in the first few kB: flip bits there and read everything in a
+  // forked child, which must either succeed or throw std::runtime_error (exit 0 or 1).
+  test::ScratchDir dir;
+  const std::string good = dir.file("good.h5");
+  {
+    std::mt19937_64 rng(31);
+    H5mdWriter w(good);
+    for (int f = 0; f < 2; ++f) w.append(test::make_snapshot(3, f, rng, 2, test::ContactColumns::all()));
+    w.append_observables(0, 0.0, {{"e", 1.0}});
+  }
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::mt19937_64 rng(32);
+  int errors = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::string b = bytes;
+    for (int k = 0; k < 8; ++k) b[rng() % std::min<std::size_t>(b.size(), 8192)] ^= char(1 << (rng() % 8));
+    const std::string bad = dir.file("flipped.h5");
+    std::ofstream(bad, std::ios::binary | std::ios::trunc).write(b.data(), std::streamsize(b.size()));
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::alarm(20);
+      try {
+        H5mdReader r(bad);
+        for (std::size_t f = 0; f < r.frame_count(); ++f) r.read_frame(f);
+        for (const auto& name : r.observable_names()) r.read_observable(name);
+        ::_exit(0);
+      } catch (const std::runtime_error&) {
+        ::_exit(1);
+      } catch (...) {
+        ::_exit(2);
+      }
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "trial " << trial << ": reader killed by signal "
+                                   << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    ASSERT_LE(WEXITSTATUS(status), 1) << "trial " << trial << ": non-runtime_error exception";
+    errors += WEXITSTATUS(status);
+  }
+  EXPECT_GT(errors, 10);  // the flips did reach the metadata
 }
 
 }  // namespace
