@@ -113,7 +113,13 @@ void H5mdReader::Impl::open() {
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + ": not a readable HDF5 file");
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) h5::fail(path, "not a readable HDF5 file (truncated or corrupt?)");
+  if (f < 0) {
+    // HDF5 locks a file open for writing: say so rather than calling a live run's file corrupt.
+    if (h5::innermost_error().find("unable to lock file") != std::string::npos)
+      h5::fail(path, "is open for writing by another process (HDF5 file lock); read it after the "
+                     "writer closes, or set HDF5_USE_FILE_LOCKING=FALSE to read a flushed state");
+    h5::fail(path, "not a readable HDF5 file (truncated or corrupt?)");
+  }
   file = Hid(f, H5Fclose);
   if (h5::object_type(f, "/h5md") != H5O_TYPE_GROUP)
     throw std::runtime_error(path + ": not an H5MD file (no /h5md group)");

@@ -24,9 +24,14 @@ herr_t first_error(unsigned n, const H5E_error2_t* err, void* client) {
 
 }  // namespace
 
-void fail(const std::string& file, const std::string& what) {
+std::string innermost_error() {
   std::string detail;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_error, &detail);
+  return detail;
+}
+
+void fail(const std::string& file, const std::string& what) {
+  const std::string detail = innermost_error();
   H5Eclear2(H5E_DEFAULT);
   std::string msg = file + ": " + what;
   if (!detail.empty()) msg += " (HDF5: " + detail + ")";

@@ -62,6 +62,8 @@ class QuietErrors {
   void* data_ = nullptr;
 };
 
+// The innermost description on HDF5's error stack ("" when empty); does not clear the stack.
+std::string innermost_error();
 // "<file>: <what>" plus the innermost HDF5 error description when the stack has one.
 [[noreturn]] void fail(const std::string& file, const std::string& what);
 // Throws through fail() when an HDF5 call returned a negative id/status.

@@ -67,5 +67,46 @@ void check_flushed_frames(bool sigkill) {
 TEST(H5mdCrash, ExitWithoutCloseKeepsFlushedFrames) { check_flushed_frames(false); }
 TEST(H5mdCrash, SigkillWithoutCloseKeepsFlushedFrames) { check_flushed_frames(true); }
 
+TEST(H5mdCrash, LiveFileOfAnotherProcessIsReportedAsLocked) {
+  // The engine still running: HDF5 locks its file. The reader must say so, not call it corrupt.
+  // (HDF5_USE_FILE_LOCKING=FALSE, read once when HDF5 starts, lifts the lock: checked by hand.)
+  test::ScratchDir dir;
+  const std::string file = dir.file("live.h5");
+  int ready[2], done[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(done), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    try {
+      std::mt19937_64 rng(22);
+      H5mdWriter w(file);
+      for (int f = 0; f < 2; ++f) w.append(test::make_snapshot(20, f, rng, 5));
+      w.flush();
+      char c = 1;
+      if (::write(ready[1], &c, 1) != 1) ::_exit(4);
+      if (::read(done[0], &c, 1) != 1) ::_exit(5);  // keep the file open until the parent read
+      ::_exit(0);
+    } catch (...) {
+      ::_exit(3);
+    }
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  std::string msg;
+  try {
+    H5mdReader r(file);
+  } catch (const std::runtime_error& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find(file + ": is open for writing by another process"), std::string::npos) << msg;
+  c = 1;
+  ASSERT_EQ(::write(done[1], &c, 1), 1);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  for (int fd : {ready[0], ready[1], done[0], done[1]}) ::close(fd);
+}
+
 }  // namespace
 }  // namespace mm::coarse
