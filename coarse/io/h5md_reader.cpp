@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace mm::coarse {
 
@@ -89,17 +90,42 @@ struct H5mdReader::Impl {
     h5::read_rows(ds.get(), mtype, first, count, buf, path, p);
   }
 
-  std::int64_t read_scalar_i64(const std::string& p, std::size_t frame) const {
+  // Samples [first, first+n) of an H5MD step or time dataset: one row per sample, or (H5MD 1.1
+  // fixed interval) a scalar increment with an optional `offset` attribute. A missing time gives
+  // NaN (H5MD makes time optional); a missing step is an error.
+  template <class T>
+  std::vector<T> read_sampling(const std::string& p, hid_t mtype, hsize_t first, hsize_t n) const {
+    std::vector<T> out;
+    if (h5::object_type(file.get(), p) != H5O_TYPE_DATASET) {
+      if constexpr (std::is_floating_point_v<T>) {
+        out.assign(n, std::numeric_limits<T>::quiet_NaN());
+        return out;
+      }
+      fail("missing " + p);
+    }
     Hid ds = h5::open_dataset(file.get(), p, path);
-    std::int64_t v = 0;
-    h5::read_rows(ds.get(), H5T_NATIVE_INT64, frame, 1, &v, path, p);
-    return v;
+    const auto d = h5::dims_of(ds.get(), path, p);
+    if (d.empty()) {
+      T increment{}, offset{};
+      if (H5Dread(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, &increment) < 0)
+        fail("cannot read " + p);
+      h5::read_attr_scalar(ds.get(), "offset", mtype, &offset, path);
+      out.resize(n);
+      for (hsize_t k = 0; k < n; ++k) out[k] = T(offset + T(first + k) * increment);
+      return out;
+    }
+    if (d.size() != 1) fail(p + " must be one-dimensional");
+    if (first > d[0] || n > d[0] - first) fail(p + " has fewer rows than the frames read");
+    h5::check_read_size(ds.get(), std::size_t(n) * sizeof(T), path, p);
+    out.resize(n);
+    h5::read_rows(ds.get(), mtype, first, n, out.data(), path, p);
+    return out;
+  }
+  std::int64_t read_scalar_i64(const std::string& p, std::size_t frame) const {
+    return read_sampling<std::int64_t>(p, H5T_NATIVE_INT64, frame, 1).front();
   }
   double read_scalar_f64(const std::string& p, std::size_t frame) const {
-    Hid ds = h5::open_dataset(file.get(), p, path);
-    double v = 0;
-    h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, frame, 1, &v, path, p);
-    return v;
+    return read_sampling<double>(p, H5T_NATIVE_DOUBLE, frame, 1).front();
   }
 
   void open();
@@ -297,6 +323,18 @@ Snapshot H5mdReader::read_frame(std::size_t frame) const {
   return s;
 }
 
+std::vector<std::int64_t> H5mdReader::steps() const {
+  h5::QuietErrors quiet;
+  return impl_->read_sampling<std::int64_t>(std::string(h5md::kParticles) + "/position/step",
+                                            H5T_NATIVE_INT64, 0, impl_->frames);
+}
+
+std::vector<double> H5mdReader::times() const {
+  h5::QuietErrors quiet;
+  return impl_->read_sampling<double>(std::string(h5md::kParticles) + "/position/time",
+                                      H5T_NATIVE_DOUBLE, 0, impl_->frames);
+}
+
 std::vector<std::string> H5mdReader::observable_names() const {
   h5::QuietErrors quiet;
   const Impl& r = *impl_;
@@ -315,20 +353,24 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
   if (name.empty() || name.find('/') != std::string::npos ||
       h5::object_type(r.file.get(), g) != H5O_TYPE_GROUP)
     throw std::runtime_error(r.path + ": no observable '" + name + "'");
-  const std::string sp = g + "/step", tp = g + "/time", vp = g + "/value";
-  const hsize_t len = std::min({r.rows(sp), r.rows(tp), r.rows(vp)});
+  const std::string vp = g + "/value";
+  Hid ds = h5::open_dataset(r.file.get(), vp, r.path);
+  const auto d = h5::dims_of(ds.get(), r.path, vp);
+  if (d.size() != 1) r.fail(vp + " must be one-dimensional [samples]");
+  // A writer killed between flushes may leave step/time shorter than value: keep full rows only.
+  hsize_t len = d[0];
+  for (const std::string& p : {g + "/step", g + "/time"}) {
+    if (h5::object_type(r.file.get(), p) != H5O_TYPE_DATASET) continue;
+    Hid sd = h5::open_dataset(r.file.get(), p, r.path);
+    const auto sdims = h5::dims_of(sd.get(), r.path, p);
+    if (!sdims.empty()) len = std::min(len, sdims[0]);
+  }
   Series out;
-  auto read = [&](const std::string& p, hid_t mtype, auto& vec) {
-    Hid ds = h5::open_dataset(r.file.get(), p, r.path);
-    const auto d = h5::dims_of(ds.get(), r.path, p);
-    if (d.size() != 1) r.fail(p + " must be one-dimensional");
-    h5::check_read_size(ds.get(), std::size_t(len) * 8, r.path, p);
-    vec.resize(len);
-    h5::read_rows(ds.get(), mtype, 0, len, vec.data(), r.path, p);
-  };
-  read(sp, H5T_NATIVE_INT64, out.step);
-  read(tp, H5T_NATIVE_DOUBLE, out.time);
-  read(vp, H5T_NATIVE_DOUBLE, out.value);
+  h5::check_read_size(ds.get(), std::size_t(len) * sizeof(double), r.path, vp);
+  out.value.resize(len);
+  h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, 0, len, out.value.data(), r.path, vp);
+  out.step = r.read_sampling<std::int64_t>(g + "/step", H5T_NATIVE_INT64, 0, len);
+  out.time = r.read_sampling<double>(g + "/time", H5T_NATIVE_DOUBLE, 0, len);
   return out;
 }
 

@@ -25,6 +25,9 @@ class H5mdReader {
   // datasets one row longer; those rows are not counted).
   std::size_t frame_count() const;
   std::size_t particle_count() const;
+  // step and time of every frame (cheap: no particle data read); time is NaN if the file has none.
+  std::vector<std::int64_t> steps() const;
+  std::vector<double> times() const;
   bool has_contacts() const;
   // contacts is filled (possibly empty) when the file has /contacts/all, nullopt otherwise.
   Snapshot read_frame(std::size_t frame) const;

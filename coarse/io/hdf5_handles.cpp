@@ -185,6 +185,18 @@ std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
   return out;
 }
 
+bool read_attr_scalar(hid_t obj, const std::string& name, hid_t mem_type, void* buf,
+                      const std::string& file) {
+  if (H5Aexists(obj, name.c_str()) <= 0) return false;
+  Hid attr(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+           H5Aclose);
+  Hid space(check(H5Aget_space(attr.get()), file, "cannot read attribute " + name), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    fail(file, "attribute " + name + " must be a single number");
+  if (H5Aread(attr.get(), mem_type, buf) < 0) fail(file, "cannot read attribute " + name);
+  return true;
+}
+
 void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                  std::vector<hsize_t> dims, const void* data, const std::string& file) {
   Hid space(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), file,

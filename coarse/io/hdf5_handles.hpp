@@ -94,6 +94,10 @@ void write_attr_strings(hid_t obj, const std::string& name, const std::vector<st
 std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
                                            const std::string& file);
 
+// Reads a scalar numeric attribute as mem_type into buf; false when the attribute is absent.
+bool read_attr_scalar(hid_t obj, const std::string& name, hid_t mem_type, void* buf,
+                      const std::string& file);
+
 // A fixed-size dataset of n rows with the given trailing dimensions, written in one go.
 void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                  std::vector<hsize_t> dims, const void* data, const std::string& file);
