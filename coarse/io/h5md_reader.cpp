@@ -204,6 +204,11 @@ void H5mdReader::Impl::count_frames() {
     if (d.empty()) continue;
     shortest = std::min(shortest, d[0]);
   }
+  // Our writer marks what its last flush()/close() completed; later rows are not trusted.
+  std::int64_t complete = 0;
+  Hid all = h5::open_group(file.get(), P, path);
+  if (h5::read_attr_scalar(all.get(), h5md::kCompleteFrames, H5T_NATIVE_INT64, &complete, path))
+    shortest = std::min(shortest, hsize_t(std::max<std::int64_t>(complete, 0)));
   frames = std::size_t(shortest);
 }
 
@@ -365,6 +370,10 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
     const auto sdims = h5::dims_of(sd.get(), r.path, p);
     if (!sdims.empty()) len = std::min(len, sdims[0]);
   }
+  Hid group = h5::open_group(r.file.get(), g, r.path);
+  std::int64_t complete = 0;
+  if (h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path))
+    len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
   Series out;
   h5::check_read_size(ds.get(), std::size_t(len) * sizeof(double), r.path, vp);
   out.value.resize(len);

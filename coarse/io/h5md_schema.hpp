@@ -15,6 +15,12 @@ inline constexpr const char* kBox = "/particles/all/box";
 inline constexpr const char* kContacts = "/contacts/all";
 inline constexpr const char* kObservables = "/observables";
 
+// Written at every flush()/close(): the frames (on /particles/all) and observable rows (on each
+// /observables/<name>) that the flushed state holds. Rows beyond it may be half written by a
+// process killed between flushes, so the reader ignores them.
+inline constexpr const char* kCompleteFrames = "complete_frames";
+inline constexpr const char* kCompleteRows = "complete_rows";
+
 // Optional per-contact columns beyond id_i, id_j, force.
 struct Vec3Column {
   const char* name;

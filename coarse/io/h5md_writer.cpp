@@ -48,6 +48,7 @@ struct H5mdWriter::Impl {
   std::string path;
   H5mdWriterOptions opt;
   Hid file;
+  Hid particles_all;  // /particles/all, carries the complete_frames mark
   std::size_t frames = 0;
 
   // Fixed by the first frame.
@@ -78,6 +79,7 @@ struct H5mdWriter::Impl {
   void fix_contact_columns(const Contacts& c);
   void write_contacts(const Snapshot& s);
   void write_particles(const Snapshot& s);
+  void mark_complete();
 };
 
 H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options)
@@ -89,10 +91,16 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   std::error_code ec;
   if (!options.overwrite && std::filesystem::exists(path, ec))
     throw std::runtime_error(path + ": file exists; refusing to overwrite it (set overwrite)");
-  // Default (earliest) file format: readable by every HDF5 >= 1.8 and h5py, and no "file open for
-  // write" flag, so a file whose writer was killed after flush() still opens.
+  // Crash safety: HDF5 may write metadata or chunks between flushes. With the free-space strategy
+  // NONE every allocation goes to the end of the file, so such writes never overwrite space that
+  // the last flushed state still uses (the default strategy reuses freed space). The file format
+  // stays the earliest one that allows this (superblock 2: HDF5 >= 1.8, h5py), which has no
+  // "file open for write" flag, so a file whose writer was killed still opens without h5clear.
+  Hid fcpl(h5::check(H5Pcreate(H5P_FILE_CREATE), path, "cannot make file properties"), H5Pclose);
+  h5::check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), path,
+            "cannot set file space strategy");
   w.file = Hid(h5::check(H5Fcreate(path.c_str(), options.overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
-                                   H5P_DEFAULT, H5P_DEFAULT),
+                                   fcpl.get(), H5P_DEFAULT),
                          path, "cannot create HDF5 file"),
                H5Fclose);
   Hid h5md = h5::create_group(w.file.get(), "h5md", path);
@@ -173,7 +181,8 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   const int gz = opt.gzip_level;
   const hid_t f = file.get();
   Hid particles = h5::create_group(f, "particles", path);
-  Hid all = h5::create_group(particles.get(), "all", path);
+  particles_all = h5::create_group(particles.get(), "all", path);
+  const Hid& all = particles_all;
   const std::string P = h5md::kParticles;
 
   Hid box = h5::create_group(all.get(), "box", path);
@@ -337,9 +346,20 @@ void H5mdWriter::append_observables(std::int64_t step, double time,
   for (const auto& [name, v] : values) w.observables.at(name).append(step, time, &v);
 }
 
+// The marks change only here, right before HDF5 writes everything out: between flushes they keep
+// the value of the last flush in memory and on disk alike.
+void H5mdWriter::Impl::mark_complete() {
+  if (particles_all.valid())
+    h5::set_attr_i64(particles_all.get(), h5md::kCompleteFrames, std::int64_t(frames), path);
+  for (auto& [name, series] : observables)
+    h5::set_attr_i64(series.group.get(), h5md::kCompleteRows, std::int64_t(series.value.rows()),
+                     path);
+}
+
 void H5mdWriter::flush() {
   if (!impl_ || !impl_->file.valid()) throw std::runtime_error("H5mdWriter: flush after close");
   h5::QuietErrors quiet;
+  impl_->mark_complete();
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) h5::fail(impl_->path, "cannot flush");
 }
 
@@ -347,6 +367,7 @@ void H5mdWriter::close() {
   if (!impl_ || !impl_->file.valid()) return;
   h5::QuietErrors quiet;
   Impl& w = *impl_;
+  w.mark_complete();
   // Children first; the file id last, so HDF5 really closes (and completes) the file.
   w.position = {};
   w.velocity = {};
@@ -358,6 +379,7 @@ void H5mdWriter::close() {
   w.c_id_i = {}; w.c_id_j = {}; w.c_force = {};
   w.c_optional.clear();
   w.contacts_group.reset();
+  w.particles_all.reset();
   w.observables.clear();
   w.observables_group.reset();
   if (!w.file.close()) h5::fail(w.path, "cannot close");

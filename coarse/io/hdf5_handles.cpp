@@ -134,6 +134,16 @@ void write_attr_int(hid_t obj, const std::string& name, int value, const std::st
   write_attr(obj, name, H5T_NATIVE_INT, {}, &value, file);
 }
 
+void set_attr_i64(hid_t obj, const std::string& name, std::int64_t value, const std::string& file) {
+  if (H5Aexists(obj, name.c_str()) <= 0) {
+    write_attr(obj, name, H5T_NATIVE_INT64, {}, &value, file);
+    return;
+  }
+  Hid attr(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+           H5Aclose);
+  if (H5Awrite(attr.get(), H5T_NATIVE_INT64, &value) < 0) fail(file, "cannot write attribute " + name);
+}
+
 void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
                        const std::string& file) {
   Hid t = string_type(value.size() + 1, file);

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,8 @@ std::vector<std::string> child_names(hid_t group, const std::string& file, const
 void write_attr_ints(hid_t obj, const std::string& name, const std::vector<int>& values,
                      const std::string& file);
 void write_attr_int(hid_t obj, const std::string& name, int value, const std::string& file);
+// Creates or overwrites a scalar int64 attribute (same size: HDF5 rewrites it in place).
+void set_attr_i64(hid_t obj, const std::string& name, std::int64_t value, const std::string& file);
 void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
                        const std::string& file);
 void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& values,

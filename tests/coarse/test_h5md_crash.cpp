@@ -5,8 +5,10 @@
 #include "h5md_test_util.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <csignal>
+#include <filesystem>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,6 +108,111 @@ TEST(H5mdCrash, LiveFileOfAnotherProcessIsReportedAsLocked) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
   for (int fd : {ready[0], ready[1], done[0], done[1]}) ::close(fd);
+}
+
+// Frame f of the random-kill test: one base frame, marked with f so that every frame differs.
+Snapshot kill_frame(const Snapshot& base, int f) {
+  Snapshot s = base;
+  s.step = f;
+  s.time = 0.1 * f;
+  for (std::size_t i = 0; i < s.particles.size(); i += 97) s.particles.position[i].x() += f;
+  for (std::size_t k = 0; k < s.contacts->size(); k += 89) s.contacts->force[k].y() -= f;
+  return s;
+}
+
+TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
+  // The engine killed at any moment: the child appends frames (flushing every 3) and reports each
+  // flush through a pipe; the parent kills it after a random delay. Every frame of the last
+  // reported flush must read back bit-exact, and no frame after the last flush may be counted.
+  test::ScratchDir dir;
+  std::mt19937_64 rng(24), delays(23);
+  const Snapshot base = test::make_snapshot(2000, 0, rng, 3000, test::ContactColumns::all());
+  for (int round = 0; round < 5; ++round) {
+    const std::string file = dir.file("random_kill.h5");
+    std::filesystem::remove(file);
+    int report[2];
+    ASSERT_EQ(::pipe(report), 0);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(report[0]);
+      try {
+        H5mdWriter w(file);
+        for (int f = 0; f < 100000; ++f) {
+          w.append(kill_frame(base, f));
+          w.append_observables(f, 0.1 * f, {{"energy", double(f)}, {"pressure", -double(f)}});
+          if (f % 3 == 2) {
+            w.flush();
+            const std::int32_t done = f + 1;
+            if (::write(report[1], &done, sizeof done) != sizeof done) ::_exit(4);
+          }
+        }
+      } catch (...) {
+        ::_exit(3);
+      }
+      ::_exit(0);
+    }
+    ::close(report[1]);
+    std::int32_t flushed = 0, got = 0;
+    ASSERT_EQ(::read(report[0], &got, sizeof got), ssize_t(sizeof got));  // first flush done
+    ::usleep(useconds_t(10000 + delays() % 300000));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    flushed = got;
+    while (::read(report[0], &got, sizeof got) == ssize_t(sizeof got)) flushed = got;
+    ::close(report[0]);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "child ended before the kill: " << status;
+
+    H5mdReader r(file);
+    const std::size_t frames = r.frame_count();
+    EXPECT_GE(frames, std::size_t(flushed)) << "round " << round;
+    EXPECT_EQ(frames % 3, 0u) << "a frame after the last flush was counted";
+    for (std::size_t f = 0; f < frames; ++f) {
+      const Snapshot expected = kill_frame(base, int(f));
+      const Snapshot s = r.read_frame(f);
+      ASSERT_EQ(s.step, expected.step);
+      ASSERT_TRUE(test::same_bits(s.particles.position, expected.particles.position)) << f;
+      ASSERT_TRUE(s.contacts);
+      ASSERT_TRUE(test::same_bits(s.contacts->force, expected.contacts->force)) << f;
+      ASSERT_TRUE(test::same_bits(s.contacts->delta_max, expected.contacts->delta_max)) << f;
+    }
+    const auto energy = r.read_observable("energy");
+    EXPECT_EQ(energy.value.size(), frames);
+    for (std::size_t k = 0; k < energy.value.size(); ++k) ASSERT_EQ(energy.value[k], double(k));
+  }
+}
+
+TEST(H5mdCrash, RowsBeyondTheLastFlushMarkAreIgnored) {
+  // What HDF5 may leave after a kill between flushes: datasets already extended past the flushed
+  // state. The marks written at flush bound what the reader trusts.
+  test::ScratchDir dir;
+  const std::string file = dir.file("marks.h5");
+  {
+    std::mt19937_64 rng(25);
+    H5mdWriter w(file);
+    for (int f = 0; f < 5; ++f) {
+      w.append(test::make_snapshot(10, f, rng, 4));
+      w.append_observables(f, 0.1 * f, {{"energy", double(f)}});
+    }
+  }
+  auto set_mark = [&](const char* object, const char* name, std::int64_t value) {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t o = H5Oopen(f, object, H5P_DEFAULT);
+    const hid_t a = H5Aopen(o, name, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_INT64, &value);
+    H5Aclose(a);
+    H5Oclose(o);
+    H5Fclose(f);
+  };
+  EXPECT_EQ(H5mdReader(file).frame_count(), 5u);  // close() marked all frames
+  set_mark("/particles/all", "complete_frames", 2);
+  set_mark("/observables/energy", "complete_rows", 3);
+  H5mdReader r(file);
+  EXPECT_EQ(r.frame_count(), 2u);
+  EXPECT_EQ(r.steps().size(), 2u);
+  EXPECT_THROW(r.read_frame(2), std::runtime_error);
+  EXPECT_EQ(r.read_observable("energy").value, (std::vector<double>{0, 1, 2}));
 }
 
 }  // namespace
