@@ -1,7 +1,6 @@
 #include "coarse/io/h5md_writer.hpp"
 
-#include "coarse/io/h5md_schema.hpp"
-#include "coarse/io/hdf5_handles.hpp"
+#include "coarse/io/h5md_writer_impl.hpp"
 
 #include <filesystem>
 #include <map>
@@ -15,72 +14,8 @@ using h5::Hid;
 using h5::RowDataset;
 
 namespace {
-
-// An H5MD time-dependent element: a group holding step [frames], time [frames], value [frames,...].
-struct TimeSeries {
-  Hid group;
-  RowDataset step, time, value;
-
-  void create(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
-              std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip,
-              const std::string& file, const std::string& path) {
-    group = h5::create_group(parent, name, file);
-    value = RowDataset::create(group.get(), "value", file_type, mem_type, std::move(row_dims),
-                               chunk_bytes, gzip, file, path + "/value");
-    step = RowDataset::create(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {},
-                              h5md::kSeriesChunkBytes, 0, file, path + "/step");
-    time = RowDataset::create(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
-                              h5md::kSeriesChunkBytes, 0, file, path + "/time");
-  }
-  // value first: a reader takes the shortest of the three as the frame count.
-  void append(std::int64_t s, double t, const void* data) {
-    value.append(data, 1);
-    step.append(&s, 1);
-    time.append(&t, 1);
-  }
-};
-
 const double* flat(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.front().data(); }
-
 }  // namespace
-
-struct H5mdWriter::Impl {
-  std::string path;
-  H5mdWriterOptions opt;
-  Hid file;
-  Hid particles_all;  // /particles/all, carries the complete_frames mark
-  std::size_t frames = 0;
-
-  // Fixed by the first frame.
-  std::vector<std::int64_t> ids;
-  std::vector<double> radius, mass;
-  bool has_velocity = false, has_angular_velocity = false, has_contacts = false;
-  TimeSeries position, velocity, angular_velocity, box_edges, box_offset, box_tilt;
-
-  // Contacts: per-frame bookkeeping plus flat column arrays.
-  Hid contacts_group;
-  RowDataset c_step, c_time, c_count, c_offset, c_id_i, c_id_j, c_force;
-  bool contact_columns_fixed = false;
-  std::map<std::string, RowDataset> c_optional;  // present optional columns, by name
-  std::int64_t contacts_total = 0;
-
-  // Observables, fixed by the first call.
-  Hid observables_group;
-  std::map<std::string, TimeSeries> observables;
-
-  [[noreturn]] void frame_error(const Snapshot& s, const std::string& what) const {
-    throw std::runtime_error(path + ": frame " + std::to_string(frames) + " (step " +
-                             std::to_string(s.step) +
-                             (s.source.empty() ? "" : ", from " + s.source) + "): " + what);
-  }
-
-  void validate(const Snapshot& s) const;
-  void create_layout(const Snapshot& s);
-  void fix_contact_columns(const Contacts& c);
-  void write_contacts(const Snapshot& s);
-  void write_particles(const Snapshot& s);
-  void mark_complete();
-};
 
 H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {
@@ -112,6 +47,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   h5::write_attr_string(creator.get(), "version", options.creator_version, path);
 }
 
+H5mdWriter::H5mdWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 H5mdWriter::H5mdWriter(H5mdWriter&&) noexcept = default;
 H5mdWriter& H5mdWriter::operator=(H5mdWriter&&) noexcept = default;
 
@@ -138,7 +74,7 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
   if (!p.angular_velocity.empty() && p.angular_velocity.size() != n)
     frame_error(s, "angular_velocity size differs from position size");
   if (!p.type.empty() && p.type.size() != n) frame_error(s, "type size differs from position size");
-  if (frames > 0) {
+  if (has_layout()) {
     if (n != ids.size())
       frame_error(s, "particle count changed from " + std::to_string(ids.size()) + " to " +
                          std::to_string(n) + " (the schema stores a fixed particle set)");
@@ -152,7 +88,7 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
       frame_error(s, "has contacts but the first frame had no contact list (give the first frame "
                      "an empty Contacts to record contacts)");
   }
-  if (s.contacts && (has_contacts || frames == 0) && opt.write_contacts) {
+  if (s.contacts && (has_contacts || !has_layout()) && opt.write_contacts) {
     const Contacts& c = *s.contacts;
     const std::size_t m = c.size();
     if (c.id_j.size() != m || c.force.size() != m)
@@ -303,7 +239,7 @@ void H5mdWriter::append(const Snapshot& s) {
   h5::QuietErrors quiet;
   Impl& w = *impl_;
   w.validate(s);
-  if (w.frames == 0) w.create_layout(s);
+  if (!w.has_layout()) w.create_layout(s);
   if (w.has_contacts) w.write_contacts(s);
   w.write_particles(s);
   ++w.frames;

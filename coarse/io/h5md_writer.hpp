@@ -40,11 +40,19 @@ class H5mdWriter {
   // Closes the file now, reporting HDF5 errors; further calls throw.
   void close();
 
-  std::size_t frames_written() const;
+  // Continues a file written by H5mdWriter, for a run resumed from a checkpoint at `step`: frames
+  // and observable rows with a later step (or not completed by the file's last flush) are dropped,
+  // then append() goes on. The particle set and recorded fields are those of the file; of the
+  // options only gzip_level (for datasets created later) applies.
+  static H5mdWriter resume(const std::string& path, std::int64_t step,
+                           const H5mdWriterOptions& options = {});
+
+  std::size_t frames_written() const;  // frames in the file (kept ones included after resume)
   const std::string& path() const;
 
  private:
   struct Impl;
+  explicit H5mdWriter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

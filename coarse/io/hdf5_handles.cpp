@@ -220,6 +220,18 @@ void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_
     fail(file, "cannot write dataset " + name);
 }
 
+namespace {
+// A cache that holds a few chunks, evicting fully written chunks first (w0 = 1): appends then
+// write each chunk once.
+Hid append_access(std::size_t chunk_bytes, const std::string& file, const std::string& path) {
+  Hid dapl(check(H5Pcreate(H5P_DATASET_ACCESS), file, "cannot make properties for " + path),
+           H5Pclose);
+  check(H5Pset_chunk_cache(dapl.get(), 1031, std::max<std::size_t>(1 << 20, 4 * chunk_bytes), 1.0),
+        file, "cannot set chunk cache of " + path);
+  return dapl;
+}
+}  // namespace
+
 RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                               std::vector<hsize_t> row_dims, std::size_t chunk_bytes,
                               int gzip_level, const std::string& file, const std::string& path) {
@@ -255,14 +267,9 @@ RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_typ
     check(H5Pset_deflate(dcpl.get(), unsigned(std::min(gzip_level, 9))), file,
           "cannot set gzip filter of " + path);
   }
-  // A cache that holds a few chunks, evicting fully written chunks first (w0 = 1): appends then
-  // write each chunk once.
-  Hid dapl(check(H5Pcreate(H5P_DATASET_ACCESS), file, "cannot make properties for " + path),
-           H5Pclose);
   std::size_t chunk_total = elem;
   for (hsize_t c : chunk) chunk_total *= c;
-  check(H5Pset_chunk_cache(dapl.get(), 1031, std::max<std::size_t>(1 << 20, 4 * chunk_total), 1.0),
-        file, "cannot set chunk cache of " + path);
+  Hid dapl = append_access(chunk_total, file, path);
 
   RowDataset d;
   d.ds_ = Hid(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
@@ -274,6 +281,43 @@ RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_typ
   d.file_ = file;
   d.path_ = path;
   return d;
+}
+
+RowDataset RowDataset::open(hid_t loc, const std::string& name, hid_t mem_type,
+                            const std::string& file, const std::string& path) {
+  if (object_type(loc, name) != H5O_TYPE_DATASET) fail(file, "missing " + path);
+  Hid probe(check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), file, "cannot open " + path), H5Dclose);
+  Hid dcpl(check(H5Dget_create_plist(probe.get()), file, "cannot inspect " + path), H5Pclose);
+  const auto dims = dims_of(probe.get(), file, path);
+  if (dims.empty() || H5Pget_layout(dcpl.get()) != H5D_CHUNKED)
+    fail(file, path + " is not an extendable dataset (not written by H5mdWriter?)");
+  std::vector<hsize_t> chunk(dims.size());
+  H5Pget_chunk(dcpl.get(), int(chunk.size()), chunk.data());
+  Hid ftype(check(H5Dget_type(probe.get()), file, "cannot inspect " + path), H5Tclose);
+  std::size_t chunk_total = H5Tget_size(ftype.get());
+  for (hsize_t c : chunk) chunk_total *= c;
+  probe.reset();
+  Hid dapl = append_access(chunk_total, file, path);
+  RowDataset d;
+  d.ds_ = Hid(check(H5Dopen2(loc, name.c_str(), dapl.get()), file, "cannot open " + path), H5Dclose);
+  d.mem_type_ = mem_type;
+  d.row_dims_.assign(dims.begin() + 1, dims.end());
+  d.rows_ = dims[0];
+  d.file_ = file;
+  d.path_ = path;
+  return d;
+}
+
+void RowDataset::truncate(hsize_t n) {
+  if (n >= rows_) return;
+  std::vector<hsize_t> dims{n};
+  dims.insert(dims.end(), row_dims_.begin(), row_dims_.end());
+  if (H5Dset_extent(ds_.get(), dims.data()) < 0) fail(file_, "cannot shrink " + path_);
+  rows_ = n;
+}
+
+void RowDataset::read(hsize_t first, hsize_t n, void* buf) const {
+  read_rows(ds_.get(), mem_type_, first, n, buf, file_, path_);
 }
 
 void RowDataset::append(const void* data, hsize_t n) {

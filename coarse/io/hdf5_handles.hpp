@@ -114,10 +114,19 @@ class RowDataset {
   static RowDataset create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                            std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip_level,
                            const std::string& file, const std::string& path);
+  // Opens an existing extendable dataset (to continue a file); its rows are those on disk.
+  static RowDataset open(hid_t loc, const std::string& name, hid_t mem_type,
+                         const std::string& file, const std::string& path);
   // Appends n rows from contiguous memory of mem_type.
   void append(const void* data, hsize_t n);
+  // Drops the rows from n on (n <= rows()).
+  void truncate(hsize_t n);
+  // Reads rows [first, first+n) into buf (mem_type).
+  void read(hsize_t first, hsize_t n, void* buf) const;
   hsize_t rows() const { return rows_; }
   bool valid() const { return ds_.valid(); }
+  hid_t id() const { return ds_.get(); }
+  const std::vector<hsize_t>& row_dims() const { return row_dims_; }
 
  private:
   Hid ds_;
