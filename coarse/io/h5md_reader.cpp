@@ -52,7 +52,7 @@ struct H5mdReader::Impl {
       if (d.empty() || product(d, 0) != elems)
         fail(p + " has " + std::to_string(product(d, 0)) + " elements, expected " +
              std::to_string(elems));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, p);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, p);
       h5::read_rows(ds.get(), mtype, 0, d[0], buf, path, p);
     } else if (t == H5O_TYPE_GROUP) {
       const std::string v = p + "/value";
@@ -62,7 +62,7 @@ struct H5mdReader::Impl {
         fail(v + " has " + std::to_string(d.size() < 2 ? 0 : product(d, 1)) +
              " elements per frame, expected " + std::to_string(elems));
       if (frame >= d[0]) fail(v + " has no frame " + std::to_string(frame));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, v);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, v);
       h5::read_rows(ds.get(), mtype, frame, 1, buf, path, v);
     } else {
       fail("missing " + p);
@@ -86,7 +86,7 @@ struct H5mdReader::Impl {
     if (first > d[0] || count > d[0] - first)
       fail(p + " has " + std::to_string(d[0]) + " rows but the frame needs rows " +
            std::to_string(first) + ".." + std::to_string(first + count) + " (corrupt contacts)");
-    h5::check_read_size(ds.get(), std::size_t(count) * row_elems * elem_bytes, path, p);
+    h5::check_read_size(ds.get(), count, row_elems * elem_bytes, path, p);
     h5::read_rows(ds.get(), mtype, first, count, buf, path, p);
   }
 
@@ -116,7 +116,7 @@ struct H5mdReader::Impl {
     }
     if (d.size() != 1) fail(p + " must be one-dimensional");
     if (first > d[0] || n > d[0] - first) fail(p + " has fewer rows than the frames read");
-    h5::check_read_size(ds.get(), std::size_t(n) * sizeof(T), path, p);
+    h5::check_read_size(ds.get(), n, sizeof(T), path, p);
     out.resize(n);
     h5::read_rows(ds.get(), mtype, first, n, out.data(), path, p);
     return out;
@@ -158,9 +158,9 @@ void H5mdReader::Impl::open() {
     Hid ds = h5::open_dataset(f, v, path);
     const auto d = h5::dims_of(ds.get(), path, v);
     if (d.size() != 3 || d[2] != 3) fail(v + " must have shape [frames, N, 3]");
+    // The position of one frame must be backed by stored data before anything is sized by N.
+    h5::check_read_size(ds.get(), d[1], 3 * sizeof(double), path, v);
     n = std::size_t(d[1]);
-    // The position of one frame must be backed by stored data before anything is sized by n.
-    h5::check_read_size(ds.get(), n * 3 * sizeof(double), path, v);
   }
   ids.resize(n);
   if (h5::object_type(f, P + "/id") != H5O_TYPE_UNKNOWN) {
@@ -375,7 +375,7 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
   if (h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path))
     len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
   Series out;
-  h5::check_read_size(ds.get(), std::size_t(len) * sizeof(double), r.path, vp);
+  h5::check_read_size(ds.get(), len, sizeof(double), r.path, vp);
   out.value.resize(len);
   h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, 0, len, out.value.data(), r.path, vp);
   out.step = r.read_sampling<std::int64_t>(g + "/step", H5T_NATIVE_INT64, 0, len);

@@ -15,7 +15,7 @@ namespace {
 // Leading rows of a step dataset with step <= after (steps increase along a run).
 hsize_t rows_up_to(const RowDataset& step, hsize_t rows, std::int64_t after,
                    const std::string& file, const std::string& path) {
-  h5::check_read_size(step.id(), std::size_t(rows) * 8, file, path);
+  h5::check_read_size(step.id(), rows, 8, file, path);
   std::vector<std::int64_t> steps(rows);
   step.read(0, rows, steps.data());
   hsize_t keep = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -371,8 +372,11 @@ void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
     fail(file, "cannot read " + path + " (file corrupt or truncated?)");
 }
 
-void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
-                     const std::string& path) {
+void check_read_size(hid_t ds, std::uint64_t count, std::uint64_t item_bytes,
+                     const std::string& file, const std::string& path) {
+  if (item_bytes != 0 && count > std::numeric_limits<std::uint64_t>::max() / item_bytes)
+    fail(file, path + " declares an impossible size (corrupt file)");
+  const std::uint64_t bytes = count * item_bytes;
   const hsize_t stored = H5Dget_storage_size(ds);
   if (bytes > (1u << 20) && bytes / 1032 > stored)
     fail(file, path + " declares " + std::to_string(bytes) + " bytes but stores only " +

@@ -141,9 +141,10 @@ std::vector<hsize_t> dims_of(hid_t ds, const std::string& file, const std::strin
 // Reads rows [first, first+n) of a dataset (all trailing dimensions) into buf, as mem_type.
 void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
                const std::string& file, const std::string& path);
-// Throws unless reading `bytes` from this dataset is plausible for its stored size: a hostile
-// header could declare huge extents backed by no data. Deflate cannot compress beyond ~1032:1.
-void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
-                     const std::string& path);
+// Throws unless reading `count` items of `item_bytes` from this dataset is plausible for its
+// stored size: a hostile header could declare huge extents backed by no data (or sizes whose
+// product overflows). Deflate cannot compress beyond ~1032:1.
+void check_read_size(hid_t ds, std::uint64_t count, std::uint64_t item_bytes,
+                     const std::string& file, const std::string& path);
 
 }  // namespace mm::coarse::h5
