@@ -108,7 +108,19 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
     };
     for (const auto& col : h5md::kVec3Columns) check_col(col.name, (c.*col.member).size());
     for (const auto& col : h5md::kScalarColumns) check_col(col.name, (c.*col.member).size());
+    // Every contact joins two distinct particles of the file (e.g. no wall contacts with id 0).
+    std::unordered_set<std::int64_t> first_ids;
+    if (!has_layout()) first_ids.insert(p.id.begin(), p.id.end());
+    const auto& known = has_layout() ? id_set : first_ids;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!known.count(c.id_i[k]) || !known.count(c.id_j[k]) || c.id_i[k] == c.id_j[k])
+        frame_error(s, "contact " + std::to_string(k) + " joins ids " + std::to_string(c.id_i[k]) +
+                           " and " + std::to_string(c.id_j[k]) +
+                           ", not two distinct particles of the file");
+    }
   }
+  if (!has_layout() && std::unordered_set<std::int64_t>(p.id.begin(), p.id.end()).size() != n)
+    frame_error(s, "particle ids are not unique");
 }
 
 void H5mdWriter::Impl::create_layout(const Snapshot& s) {
@@ -152,6 +164,7 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   if (!p.type.empty())
     h5::write_fixed(all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, p.type.data(), path);
   ids = p.id;
+  id_set.insert(ids.begin(), ids.end());
   radius = p.radius;
   mass = p.mass;
 

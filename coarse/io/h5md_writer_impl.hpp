@@ -10,6 +10,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 namespace mm::coarse {
@@ -64,6 +65,7 @@ struct H5mdWriter::Impl {
 
   // Fixed by the first frame.
   std::vector<std::int64_t> ids;
+  std::unordered_set<std::int64_t> id_set;  // for checking contact ids
   std::vector<double> radius, mass;
   bool has_velocity = false, has_angular_velocity = false, has_contacts = false;
   h5md::TimeSeries position, velocity, angular_velocity, box_edges, box_offset, box_tilt;

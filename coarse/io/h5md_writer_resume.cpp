@@ -115,6 +115,7 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
       h5::read_rows(ds.get(), mtype, 0, n, buf, path, P + "/" + name);
     };
     read_fixed("id", H5T_NATIVE_INT64, ids.data());
+    id_set.insert(ids.begin(), ids.end());
     read_fixed("radius", H5T_NATIVE_DOUBLE, radius.data());
     read_fixed("mass", H5T_NATIVE_DOUBLE, mass.data());
 

@@ -84,6 +84,11 @@ TEST(H5mdWriterErrors, RefusesParticleSetChanges) {
   bigger.particles.radius[0] *= 2;
   EXPECT_TRUE(contains(error_of([&] { w.append(bigger); }), "radius changed"));
 
+  Snapshot twins = test::make_snapshot(10, 4, rng);
+  twins.particles.id[1] = twins.particles.id[0];
+  H5mdWriter fresh(dir.file("twins.h5"));
+  EXPECT_TRUE(contains(error_of([&] { fresh.append(twins); }), "not unique"));
+
   Snapshot bad = test::make_snapshot(10, 4, rng);
   bad.particles.mass.pop_back();
   EXPECT_TRUE(contains(error_of([&] { w.append(bad); }), "mass has 9 entries"));
@@ -111,6 +116,12 @@ TEST(H5mdWriterErrors, RefusesContactColumnChangesAndLateContacts) {
     Snapshot ragged = test::make_snapshot(10, 1, rng, 4, cols);
     ragged.contacts->force.pop_back();
     EXPECT_TRUE(contains(error_of([&] { w.append(ragged); }), "same length"));
+    Snapshot wall = test::make_snapshot(10, 1, rng, 4, cols);
+    wall.contacts->id_j[2] = 0;  // not a particle id (ids are 100, 103, ...)
+    EXPECT_TRUE(contains(error_of([&] { w.append(wall); }), "contact 2 joins ids"));
+    Snapshot self = test::make_snapshot(10, 1, rng, 4, cols);
+    self.contacts->id_j[1] = self.contacts->id_i[1];
+    EXPECT_TRUE(contains(error_of([&] { w.append(self); }), "not two distinct particles"));
   }
   {
     H5mdWriter w(dir.file("late.h5"));
