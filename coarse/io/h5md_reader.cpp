@@ -389,7 +389,9 @@ bool is_h5md_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) return false;
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return false;
+  // A file locked by a running writer cannot be looked into: call it ours, so that format
+  // detection hands it to H5mdReader, whose error names the lock.
+  if (f < 0) return h5::innermost_error().find("unable to lock file") != std::string::npos;
   Hid file(f, H5Fclose);
   return h5::object_type(f, "/h5md") == H5O_TYPE_GROUP;
 }

@@ -102,6 +102,7 @@ TEST(H5mdCrash, LiveFileOfAnotherProcessIsReportedAsLocked) {
     msg = e.what();
   }
   EXPECT_NE(msg.find(file + ": is open for writing by another process"), std::string::npos) << msg;
+  EXPECT_TRUE(is_h5md_file(file));  // format detection still routes it to H5mdReader
   c = 1;
   ASSERT_EQ(::write(done[1], &c, 1), 1);
   int status = 0;
