@@ -128,6 +128,11 @@ struct H5mdReader::Impl {
     return read_sampling<double>(p, H5T_NATIVE_DOUBLE, frame, 1).front();
   }
 
+  void check_frame(std::size_t frame) const {
+    if (frame >= frames)
+      throw std::runtime_error(path + ": frame " + std::to_string(frame) +
+                               " out of range (file has " + std::to_string(frames) + " frames)");
+  }
   void open();
   void count_frames();
   Contacts read_contacts(std::size_t frame) const;
@@ -293,12 +298,17 @@ std::size_t H5mdReader::particle_count() const { return impl_->n; }
 bool H5mdReader::has_contacts() const { return impl_->contacts; }
 const std::string& H5mdReader::path() const { return impl_->path; }
 
-Snapshot H5mdReader::read_frame(std::size_t frame) const {
+Contacts H5mdReader::read_contacts(std::size_t frame) const {
   h5::QuietErrors quiet;
   const Impl& r = *impl_;
-  if (frame >= r.frames)
-    throw std::runtime_error(r.path + ": frame " + std::to_string(frame) + " out of range (file has " +
-                             std::to_string(r.frames) + " frames)");
+  r.check_frame(frame);
+  return r.contacts ? r.read_contacts(frame) : Contacts{};
+}
+
+Snapshot H5mdReader::read_frame(std::size_t frame, bool with_contacts) const {
+  h5::QuietErrors quiet;
+  const Impl& r = *impl_;
+  r.check_frame(frame);
   const std::string P = h5md::kParticles;
   Snapshot s;
   s.source = r.path + " frame " + std::to_string(frame);
@@ -324,7 +334,7 @@ Snapshot H5mdReader::read_frame(std::size_t frame) const {
     p.type.resize(r.n);
     r.read_element(P + "/species", frame, H5T_NATIVE_INT, r.n, sizeof(int), p.type.data());
   }
-  if (r.contacts) s.contacts = r.read_contacts(frame);
+  if (r.contacts && with_contacts) s.contacts = r.read_contacts(frame);
   return s;
 }
 

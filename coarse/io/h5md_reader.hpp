@@ -30,7 +30,11 @@ class H5mdReader {
   std::vector<double> times() const;
   bool has_contacts() const;
   // contacts is filled (possibly empty) when the file has /contacts/all, nullopt otherwise.
-  Snapshot read_frame(std::size_t frame) const;
+  Snapshot read_frame(std::size_t frame) const { return read_frame(frame, true); }
+  // with_contacts = false skips the contacts (most of a frame's bytes): contacts stays nullopt.
+  Snapshot read_frame(std::size_t frame, bool with_contacts) const;
+  // The contacts of one frame alone (empty when the file has none).
+  Contacts read_contacts(std::size_t frame) const;
 
   std::vector<std::string> observable_names() const;
   // step, time and values of one observable series

@@ -95,7 +95,13 @@ TEST(H5mdRoundTrip, ContactsWithAllColumnsAndEmptyFrames) {
     ASSERT_TRUE(s.contacts.has_value());
     ASSERT_EQ(s.contacts->size(), counts[f]);
     if (counts[f] > 0) expect_same_contacts(*written[f].contacts, *s.contacts);
+    // Particles alone, and contacts alone, give the same data.
+    const Snapshot particles_only = r.read_frame(f, false);
+    EXPECT_FALSE(particles_only.contacts.has_value());
+    expect_same_particles(written[f], particles_only);
+    expect_same_contacts(*s.contacts, r.read_contacts(f));
   }
+  EXPECT_THROW(r.read_contacts(5), std::runtime_error);
 }
 
 TEST(H5mdRoundTrip, OnlyMandatoryContactColumnsAndSomeOptional) {
