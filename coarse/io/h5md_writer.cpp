@@ -81,6 +81,8 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
     if (p.id != ids) frame_error(s, "particle ids or their order changed since the first frame");
     if (p.radius != radius) frame_error(s, "radius changed since the first frame (stored once)");
     if (p.mass != mass) frame_error(s, "mass changed since the first frame (stored once)");
+    if (!types.empty() && p.type != types)
+      frame_error(s, "type changed since the first frame (stored once as species)");
     if (has_velocity && !p.has_velocity()) frame_error(s, "velocity missing (the first frame had it)");
     if (has_angular_velocity && !p.has_angular_velocity())
       frame_error(s, "angular_velocity missing (the first frame had it)");
@@ -167,6 +169,7 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   id_set.insert(ids.begin(), ids.end());
   radius = p.radius;
   mass = p.mass;
+  types = p.type;
 
   has_contacts = opt.write_contacts && s.contacts.has_value();
   if (has_contacts) {

@@ -67,6 +67,7 @@ struct H5mdWriter::Impl {
   std::vector<std::int64_t> ids;
   std::unordered_set<std::int64_t> id_set;  // for checking contact ids
   std::vector<double> radius, mass;
+  std::vector<int> types;  // empty when the file has no species
   bool has_velocity = false, has_angular_velocity = false, has_contacts = false;
   h5md::TimeSeries position, velocity, angular_velocity, box_edges, box_offset, box_tilt;
 

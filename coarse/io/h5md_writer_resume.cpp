@@ -118,6 +118,10 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
     id_set.insert(ids.begin(), ids.end());
     read_fixed("radius", H5T_NATIVE_DOUBLE, radius.data());
     read_fixed("mass", H5T_NATIVE_DOUBLE, mass.data());
+    if (h5::object_type(all, "species") == H5O_TYPE_DATASET) {
+      types.resize(n);
+      read_fixed("species", H5T_NATIVE_INT, types.data());
+    }
 
     if (has_contacts) {
       // Contacts of the kept frames end where the last kept frame's rows end.

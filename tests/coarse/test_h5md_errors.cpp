@@ -89,6 +89,10 @@ TEST(H5mdWriterErrors, RefusesParticleSetChanges) {
   H5mdWriter fresh(dir.file("twins.h5"));
   EXPECT_TRUE(contains(error_of([&] { fresh.append(twins); }), "not unique"));
 
+  Snapshot retyped = test::make_snapshot(10, 4, rng);
+  retyped.particles.type[2] = 7;
+  EXPECT_TRUE(contains(error_of([&] { w.append(retyped); }), "type changed"));
+
   Snapshot bad = test::make_snapshot(10, 4, rng);
   bad.particles.mass.pop_back();
   EXPECT_TRUE(contains(error_of([&] { w.append(bad); }), "mass has 9 entries"));
