@@ -1,7 +1,6 @@
 #include "coarse/io/h5md_writer.hpp"
 
-#include "coarse/io/h5md_schema.hpp"
-#include "coarse/io/hdf5_handles.hpp"
+#include "coarse/io/h5md_writer_impl.hpp"
 
 #include <filesystem>
 #include <map>
@@ -15,70 +14,8 @@ using h5::Hid;
 using h5::RowDataset;
 
 namespace {
-
-// An H5MD time-dependent element: a group holding step [frames], time [frames], value [frames,...].
-struct TimeSeries {
-  Hid group;
-  RowDataset step, time, value;
-
-  void create(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
-              std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip,
-              const std::string& file, const std::string& path) {
-    group = h5::create_group(parent, name, file);
-    value = RowDataset::create(group.get(), "value", file_type, mem_type, std::move(row_dims),
-                               chunk_bytes, gzip, file, path + "/value");
-    step = RowDataset::create(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {},
-                              h5md::kSeriesChunkBytes, 0, file, path + "/step");
-    time = RowDataset::create(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
-                              h5md::kSeriesChunkBytes, 0, file, path + "/time");
-  }
-  // value first: a reader takes the shortest of the three as the frame count.
-  void append(std::int64_t s, double t, const void* data) {
-    value.append(data, 1);
-    step.append(&s, 1);
-    time.append(&t, 1);
-  }
-};
-
 const double* flat(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.front().data(); }
-
 }  // namespace
-
-struct H5mdWriter::Impl {
-  std::string path;
-  H5mdWriterOptions opt;
-  Hid file;
-  std::size_t frames = 0;
-
-  // Fixed by the first frame.
-  std::vector<std::int64_t> ids;
-  std::vector<double> radius, mass;
-  bool has_velocity = false, has_angular_velocity = false, has_contacts = false;
-  TimeSeries position, velocity, angular_velocity, box_edges, box_offset, box_tilt;
-
-  // Contacts: per-frame bookkeeping plus flat column arrays.
-  Hid contacts_group;
-  RowDataset c_step, c_time, c_count, c_offset, c_id_i, c_id_j, c_force;
-  bool contact_columns_fixed = false;
-  std::map<std::string, RowDataset> c_optional;  // present optional columns, by name
-  std::int64_t contacts_total = 0;
-
-  // Observables, fixed by the first call.
-  Hid observables_group;
-  std::map<std::string, TimeSeries> observables;
-
-  [[noreturn]] void frame_error(const Snapshot& s, const std::string& what) const {
-    throw std::runtime_error(path + ": frame " + std::to_string(frames) + " (step " +
-                             std::to_string(s.step) +
-                             (s.source.empty() ? "" : ", from " + s.source) + "): " + what);
-  }
-
-  void validate(const Snapshot& s) const;
-  void create_layout(const Snapshot& s);
-  void fix_contact_columns(const Contacts& c);
-  void write_contacts(const Snapshot& s);
-  void write_particles(const Snapshot& s);
-};
 
 H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {
@@ -89,10 +26,16 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   std::error_code ec;
   if (!options.overwrite && std::filesystem::exists(path, ec))
     throw std::runtime_error(path + ": file exists; refusing to overwrite it (set overwrite)");
-  // Default (earliest) file format: readable by every HDF5 >= 1.8 and h5py, and no "file open for
-  // write" flag, so a file whose writer was killed after flush() still opens.
+  // Crash safety: HDF5 may write metadata or chunks between flushes. With the free-space strategy
+  // NONE every allocation goes to the end of the file, so such writes never overwrite space that
+  // the last flushed state still uses (the default strategy reuses freed space). The file format
+  // stays the earliest one that allows this (superblock 2: HDF5 >= 1.8, h5py), which has no
+  // "file open for write" flag, so a file whose writer was killed still opens without h5clear.
+  Hid fcpl(h5::check(H5Pcreate(H5P_FILE_CREATE), path, "cannot make file properties"), H5Pclose);
+  h5::check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), path,
+            "cannot set file space strategy");
   w.file = Hid(h5::check(H5Fcreate(path.c_str(), options.overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
-                                   H5P_DEFAULT, H5P_DEFAULT),
+                                   fcpl.get(), H5P_DEFAULT),
                          path, "cannot create HDF5 file"),
                H5Fclose);
   Hid h5md = h5::create_group(w.file.get(), "h5md", path);
@@ -104,6 +47,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   h5::write_attr_string(creator.get(), "version", options.creator_version, path);
 }
 
+H5mdWriter::H5mdWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 H5mdWriter::H5mdWriter(H5mdWriter&&) noexcept = default;
 H5mdWriter& H5mdWriter::operator=(H5mdWriter&&) noexcept = default;
 
@@ -130,13 +74,15 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
   if (!p.angular_velocity.empty() && p.angular_velocity.size() != n)
     frame_error(s, "angular_velocity size differs from position size");
   if (!p.type.empty() && p.type.size() != n) frame_error(s, "type size differs from position size");
-  if (frames > 0) {
+  if (has_layout()) {
     if (n != ids.size())
       frame_error(s, "particle count changed from " + std::to_string(ids.size()) + " to " +
                          std::to_string(n) + " (the schema stores a fixed particle set)");
     if (p.id != ids) frame_error(s, "particle ids or their order changed since the first frame");
     if (p.radius != radius) frame_error(s, "radius changed since the first frame (stored once)");
     if (p.mass != mass) frame_error(s, "mass changed since the first frame (stored once)");
+    if (!types.empty() && p.type != types)
+      frame_error(s, "type changed since the first frame (stored once as species)");
     if (has_velocity && !p.has_velocity()) frame_error(s, "velocity missing (the first frame had it)");
     if (has_angular_velocity && !p.has_angular_velocity())
       frame_error(s, "angular_velocity missing (the first frame had it)");
@@ -144,7 +90,7 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
       frame_error(s, "has contacts but the first frame had no contact list (give the first frame "
                      "an empty Contacts to record contacts)");
   }
-  if (s.contacts && (has_contacts || frames == 0) && opt.write_contacts) {
+  if (s.contacts && (has_contacts || !has_layout()) && opt.write_contacts) {
     const Contacts& c = *s.contacts;
     const std::size_t m = c.size();
     if (c.id_j.size() != m || c.force.size() != m)
@@ -164,7 +110,19 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
     };
     for (const auto& col : h5md::kVec3Columns) check_col(col.name, (c.*col.member).size());
     for (const auto& col : h5md::kScalarColumns) check_col(col.name, (c.*col.member).size());
+    // Every contact joins two distinct particles of the file (e.g. no wall contacts with id 0).
+    std::unordered_set<std::int64_t> first_ids;
+    if (!has_layout()) first_ids.insert(p.id.begin(), p.id.end());
+    const auto& known = has_layout() ? id_set : first_ids;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!known.count(c.id_i[k]) || !known.count(c.id_j[k]) || c.id_i[k] == c.id_j[k])
+        frame_error(s, "contact " + std::to_string(k) + " joins ids " + std::to_string(c.id_i[k]) +
+                           " and " + std::to_string(c.id_j[k]) +
+                           ", not two distinct particles of the file");
+    }
   }
+  if (!has_layout() && std::unordered_set<std::int64_t>(p.id.begin(), p.id.end()).size() != n)
+    frame_error(s, "particle ids are not unique");
 }
 
 void H5mdWriter::Impl::create_layout(const Snapshot& s) {
@@ -173,7 +131,8 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   const int gz = opt.gzip_level;
   const hid_t f = file.get();
   Hid particles = h5::create_group(f, "particles", path);
-  Hid all = h5::create_group(particles.get(), "all", path);
+  particles_all = h5::create_group(particles.get(), "all", path);
+  const Hid& all = particles_all;
   const std::string P = h5md::kParticles;
 
   Hid box = h5::create_group(all.get(), "box", path);
@@ -207,8 +166,10 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   if (!p.type.empty())
     h5::write_fixed(all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, p.type.data(), path);
   ids = p.id;
+  id_set.insert(ids.begin(), ids.end());
   radius = p.radius;
   mass = p.mass;
+  types = p.type;
 
   has_contacts = opt.write_contacts && s.contacts.has_value();
   if (has_contacts) {
@@ -294,7 +255,7 @@ void H5mdWriter::append(const Snapshot& s) {
   h5::QuietErrors quiet;
   Impl& w = *impl_;
   w.validate(s);
-  if (w.frames == 0) w.create_layout(s);
+  if (!w.has_layout()) w.create_layout(s);
   if (w.has_contacts) w.write_contacts(s);
   w.write_particles(s);
   ++w.frames;
@@ -337,9 +298,20 @@ void H5mdWriter::append_observables(std::int64_t step, double time,
   for (const auto& [name, v] : values) w.observables.at(name).append(step, time, &v);
 }
 
+// The marks change only here, right before HDF5 writes everything out: between flushes they keep
+// the value of the last flush in memory and on disk alike.
+void H5mdWriter::Impl::mark_complete() {
+  if (particles_all.valid())
+    h5::set_attr_i64(particles_all.get(), h5md::kCompleteFrames, std::int64_t(frames), path);
+  for (auto& [name, series] : observables)
+    h5::set_attr_i64(series.group.get(), h5md::kCompleteRows, std::int64_t(series.value.rows()),
+                     path);
+}
+
 void H5mdWriter::flush() {
   if (!impl_ || !impl_->file.valid()) throw std::runtime_error("H5mdWriter: flush after close");
   h5::QuietErrors quiet;
+  impl_->mark_complete();
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) h5::fail(impl_->path, "cannot flush");
 }
 
@@ -347,6 +319,7 @@ void H5mdWriter::close() {
   if (!impl_ || !impl_->file.valid()) return;
   h5::QuietErrors quiet;
   Impl& w = *impl_;
+  w.mark_complete();
   // Children first; the file id last, so HDF5 really closes (and completes) the file.
   w.position = {};
   w.velocity = {};
@@ -358,6 +331,7 @@ void H5mdWriter::close() {
   w.c_id_i = {}; w.c_id_j = {}; w.c_force = {};
   w.c_optional.clear();
   w.contacts_group.reset();
+  w.particles_all.reset();
   w.observables.clear();
   w.observables_group.reset();
   if (!w.file.close()) h5::fail(w.path, "cannot close");
