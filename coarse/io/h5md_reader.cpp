@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace mm::coarse {
 
@@ -51,7 +52,7 @@ struct H5mdReader::Impl {
       if (d.empty() || product(d, 0) != elems)
         fail(p + " has " + std::to_string(product(d, 0)) + " elements, expected " +
              std::to_string(elems));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, p);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, p);
       h5::read_rows(ds.get(), mtype, 0, d[0], buf, path, p);
     } else if (t == H5O_TYPE_GROUP) {
       const std::string v = p + "/value";
@@ -61,7 +62,7 @@ struct H5mdReader::Impl {
         fail(v + " has " + std::to_string(d.size() < 2 ? 0 : product(d, 1)) +
              " elements per frame, expected " + std::to_string(elems));
       if (frame >= d[0]) fail(v + " has no frame " + std::to_string(frame));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, v);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, v);
       h5::read_rows(ds.get(), mtype, frame, 1, buf, path, v);
     } else {
       fail("missing " + p);
@@ -85,23 +86,53 @@ struct H5mdReader::Impl {
     if (first > d[0] || count > d[0] - first)
       fail(p + " has " + std::to_string(d[0]) + " rows but the frame needs rows " +
            std::to_string(first) + ".." + std::to_string(first + count) + " (corrupt contacts)");
-    h5::check_read_size(ds.get(), std::size_t(count) * row_elems * elem_bytes, path, p);
+    h5::check_read_size(ds.get(), count, row_elems * elem_bytes, path, p);
     h5::read_rows(ds.get(), mtype, first, count, buf, path, p);
   }
 
-  std::int64_t read_scalar_i64(const std::string& p, std::size_t frame) const {
+  // Samples [first, first+n) of an H5MD step or time dataset: one row per sample, or (H5MD 1.1
+  // fixed interval) a scalar increment with an optional `offset` attribute. A missing time gives
+  // NaN (H5MD makes time optional); a missing step is an error.
+  template <class T>
+  std::vector<T> read_sampling(const std::string& p, hid_t mtype, hsize_t first, hsize_t n) const {
+    std::vector<T> out;
+    if (h5::object_type(file.get(), p) != H5O_TYPE_DATASET) {
+      if constexpr (std::is_floating_point_v<T>) {
+        out.assign(n, std::numeric_limits<T>::quiet_NaN());
+        return out;
+      }
+      fail("missing " + p);
+    }
     Hid ds = h5::open_dataset(file.get(), p, path);
-    std::int64_t v = 0;
-    h5::read_rows(ds.get(), H5T_NATIVE_INT64, frame, 1, &v, path, p);
-    return v;
+    const auto d = h5::dims_of(ds.get(), path, p);
+    if (d.empty()) {
+      T increment{}, offset{};
+      if (H5Dread(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, &increment) < 0)
+        fail("cannot read " + p);
+      h5::read_attr_scalar(ds.get(), "offset", mtype, &offset, path);
+      out.resize(n);
+      for (hsize_t k = 0; k < n; ++k) out[k] = T(offset + T(first + k) * increment);
+      return out;
+    }
+    if (d.size() != 1) fail(p + " must be one-dimensional");
+    if (first > d[0] || n > d[0] - first) fail(p + " has fewer rows than the frames read");
+    h5::check_read_size(ds.get(), n, sizeof(T), path, p);
+    out.resize(n);
+    h5::read_rows(ds.get(), mtype, first, n, out.data(), path, p);
+    return out;
+  }
+  std::int64_t read_scalar_i64(const std::string& p, std::size_t frame) const {
+    return read_sampling<std::int64_t>(p, H5T_NATIVE_INT64, frame, 1).front();
   }
   double read_scalar_f64(const std::string& p, std::size_t frame) const {
-    Hid ds = h5::open_dataset(file.get(), p, path);
-    double v = 0;
-    h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, frame, 1, &v, path, p);
-    return v;
+    return read_sampling<double>(p, H5T_NATIVE_DOUBLE, frame, 1).front();
   }
 
+  void check_frame(std::size_t frame) const {
+    if (frame >= frames)
+      throw std::runtime_error(path + ": frame " + std::to_string(frame) +
+                               " out of range (file has " + std::to_string(frames) + " frames)");
+  }
   void open();
   void count_frames();
   Contacts read_contacts(std::size_t frame) const;
@@ -113,7 +144,13 @@ void H5mdReader::Impl::open() {
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + ": not a readable HDF5 file");
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) h5::fail(path, "not a readable HDF5 file (truncated or corrupt?)");
+  if (f < 0) {
+    // HDF5 locks a file open for writing: say so rather than calling a live run's file corrupt.
+    if (h5::innermost_error().find("unable to lock file") != std::string::npos)
+      h5::fail(path, "is open for writing by another process (HDF5 file lock); read it after the "
+                     "writer closes, or set HDF5_USE_FILE_LOCKING=FALSE to read a flushed state");
+    h5::fail(path, "not a readable HDF5 file (truncated or corrupt?)");
+  }
   file = Hid(f, H5Fclose);
   if (h5::object_type(f, "/h5md") != H5O_TYPE_GROUP)
     throw std::runtime_error(path + ": not an H5MD file (no /h5md group)");
@@ -126,9 +163,9 @@ void H5mdReader::Impl::open() {
     Hid ds = h5::open_dataset(f, v, path);
     const auto d = h5::dims_of(ds.get(), path, v);
     if (d.size() != 3 || d[2] != 3) fail(v + " must have shape [frames, N, 3]");
+    // The position of one frame must be backed by stored data before anything is sized by N.
+    h5::check_read_size(ds.get(), d[1], 3 * sizeof(double), path, v);
     n = std::size_t(d[1]);
-    // The position of one frame must be backed by stored data before anything is sized by n.
-    h5::check_read_size(ds.get(), n * 3 * sizeof(double), path, v);
   }
   ids.resize(n);
   if (h5::object_type(f, P + "/id") != H5O_TYPE_UNKNOWN) {
@@ -172,6 +209,11 @@ void H5mdReader::Impl::count_frames() {
     if (d.empty()) continue;
     shortest = std::min(shortest, d[0]);
   }
+  // Our writer marks what its last flush()/close() completed; later rows are not trusted.
+  std::int64_t complete = 0;
+  Hid all = h5::open_group(file.get(), P, path);
+  if (h5::read_attr_scalar(all.get(), h5md::kCompleteFrames, H5T_NATIVE_INT64, &complete, path))
+    shortest = std::min(shortest, hsize_t(std::max<std::int64_t>(complete, 0)));
   frames = std::size_t(shortest);
 }
 
@@ -256,12 +298,17 @@ std::size_t H5mdReader::particle_count() const { return impl_->n; }
 bool H5mdReader::has_contacts() const { return impl_->contacts; }
 const std::string& H5mdReader::path() const { return impl_->path; }
 
-Snapshot H5mdReader::read_frame(std::size_t frame) const {
+Contacts H5mdReader::read_contacts(std::size_t frame) const {
   h5::QuietErrors quiet;
   const Impl& r = *impl_;
-  if (frame >= r.frames)
-    throw std::runtime_error(r.path + ": frame " + std::to_string(frame) + " out of range (file has " +
-                             std::to_string(r.frames) + " frames)");
+  r.check_frame(frame);
+  return r.contacts ? r.read_contacts(frame) : Contacts{};
+}
+
+Snapshot H5mdReader::read_frame(std::size_t frame, bool with_contacts) const {
+  h5::QuietErrors quiet;
+  const Impl& r = *impl_;
+  r.check_frame(frame);
   const std::string P = h5md::kParticles;
   Snapshot s;
   s.source = r.path + " frame " + std::to_string(frame);
@@ -287,8 +334,20 @@ Snapshot H5mdReader::read_frame(std::size_t frame) const {
     p.type.resize(r.n);
     r.read_element(P + "/species", frame, H5T_NATIVE_INT, r.n, sizeof(int), p.type.data());
   }
-  if (r.contacts) s.contacts = r.read_contacts(frame);
+  if (r.contacts && with_contacts) s.contacts = r.read_contacts(frame);
   return s;
+}
+
+std::vector<std::int64_t> H5mdReader::steps() const {
+  h5::QuietErrors quiet;
+  return impl_->read_sampling<std::int64_t>(std::string(h5md::kParticles) + "/position/step",
+                                            H5T_NATIVE_INT64, 0, impl_->frames);
+}
+
+std::vector<double> H5mdReader::times() const {
+  h5::QuietErrors quiet;
+  return impl_->read_sampling<double>(std::string(h5md::kParticles) + "/position/time",
+                                      H5T_NATIVE_DOUBLE, 0, impl_->frames);
 }
 
 std::vector<std::string> H5mdReader::observable_names() const {
@@ -309,20 +368,28 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
   if (name.empty() || name.find('/') != std::string::npos ||
       h5::object_type(r.file.get(), g) != H5O_TYPE_GROUP)
     throw std::runtime_error(r.path + ": no observable '" + name + "'");
-  const std::string sp = g + "/step", tp = g + "/time", vp = g + "/value";
-  const hsize_t len = std::min({r.rows(sp), r.rows(tp), r.rows(vp)});
+  const std::string vp = g + "/value";
+  Hid ds = h5::open_dataset(r.file.get(), vp, r.path);
+  const auto d = h5::dims_of(ds.get(), r.path, vp);
+  if (d.size() != 1) r.fail(vp + " must be one-dimensional [samples]");
+  // A writer killed between flushes may leave step/time shorter than value: keep full rows only.
+  hsize_t len = d[0];
+  for (const std::string& p : {g + "/step", g + "/time"}) {
+    if (h5::object_type(r.file.get(), p) != H5O_TYPE_DATASET) continue;
+    Hid sd = h5::open_dataset(r.file.get(), p, r.path);
+    const auto sdims = h5::dims_of(sd.get(), r.path, p);
+    if (!sdims.empty()) len = std::min(len, sdims[0]);
+  }
+  Hid group = h5::open_group(r.file.get(), g, r.path);
+  std::int64_t complete = 0;
+  if (h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path))
+    len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
   Series out;
-  auto read = [&](const std::string& p, hid_t mtype, auto& vec) {
-    Hid ds = h5::open_dataset(r.file.get(), p, r.path);
-    const auto d = h5::dims_of(ds.get(), r.path, p);
-    if (d.size() != 1) r.fail(p + " must be one-dimensional");
-    h5::check_read_size(ds.get(), std::size_t(len) * 8, r.path, p);
-    vec.resize(len);
-    h5::read_rows(ds.get(), mtype, 0, len, vec.data(), r.path, p);
-  };
-  read(sp, H5T_NATIVE_INT64, out.step);
-  read(tp, H5T_NATIVE_DOUBLE, out.time);
-  read(vp, H5T_NATIVE_DOUBLE, out.value);
+  h5::check_read_size(ds.get(), len, sizeof(double), r.path, vp);
+  out.value.resize(len);
+  h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, 0, len, out.value.data(), r.path, vp);
+  out.step = r.read_sampling<std::int64_t>(g + "/step", H5T_NATIVE_INT64, 0, len);
+  out.time = r.read_sampling<double>(g + "/time", H5T_NATIVE_DOUBLE, 0, len);
   return out;
 }
 
@@ -332,7 +399,9 @@ bool is_h5md_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) return false;
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return false;
+  // A file locked by a running writer cannot be looked into: call it ours, so that format
+  // detection hands it to H5mdReader, whose error names the lock.
+  if (f < 0) return h5::innermost_error().find("unable to lock file") != std::string::npos;
   Hid file(f, H5Fclose);
   return h5::object_type(f, "/h5md") == H5O_TYPE_GROUP;
 }

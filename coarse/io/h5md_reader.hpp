@@ -25,9 +25,16 @@ class H5mdReader {
   // datasets one row longer; those rows are not counted).
   std::size_t frame_count() const;
   std::size_t particle_count() const;
+  // step and time of every frame (cheap: no particle data read); time is NaN if the file has none.
+  std::vector<std::int64_t> steps() const;
+  std::vector<double> times() const;
   bool has_contacts() const;
   // contacts is filled (possibly empty) when the file has /contacts/all, nullopt otherwise.
-  Snapshot read_frame(std::size_t frame) const;
+  Snapshot read_frame(std::size_t frame) const { return read_frame(frame, true); }
+  // with_contacts = false skips the contacts (most of a frame's bytes): contacts stays nullopt.
+  Snapshot read_frame(std::size_t frame, bool with_contacts) const;
+  // The contacts of one frame alone (empty when the file has none).
+  Contacts read_contacts(std::size_t frame) const;
 
   std::vector<std::string> observable_names() const;
   // step, time and values of one observable series
@@ -44,7 +51,8 @@ class H5mdReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// Content check (HDF5 signature + /h5md group); false for missing or unreadable files.
+// Content check (HDF5 signature + /h5md group); false for missing or unreadable files. An HDF5
+// file locked by a running writer counts as H5MD (H5mdReader then reports the lock).
 bool is_h5md_file(const std::string& path);
 
 }  // namespace mm::coarse

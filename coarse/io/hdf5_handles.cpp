@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -24,9 +25,14 @@ herr_t first_error(unsigned n, const H5E_error2_t* err, void* client) {
 
 }  // namespace
 
-void fail(const std::string& file, const std::string& what) {
+std::string innermost_error() {
   std::string detail;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_error, &detail);
+  return detail;
+}
+
+void fail(const std::string& file, const std::string& what) {
+  const std::string detail = innermost_error();
   H5Eclear2(H5E_DEFAULT);
   std::string msg = file + ": " + what;
   if (!detail.empty()) msg += " (HDF5: " + detail + ")";
@@ -129,6 +135,16 @@ void write_attr_int(hid_t obj, const std::string& name, int value, const std::st
   write_attr(obj, name, H5T_NATIVE_INT, {}, &value, file);
 }
 
+void set_attr_i64(hid_t obj, const std::string& name, std::int64_t value, const std::string& file) {
+  if (H5Aexists(obj, name.c_str()) <= 0) {
+    write_attr(obj, name, H5T_NATIVE_INT64, {}, &value, file);
+    return;
+  }
+  Hid attr(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+           H5Aclose);
+  if (H5Awrite(attr.get(), H5T_NATIVE_INT64, &value) < 0) fail(file, "cannot write attribute " + name);
+}
+
 void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
                        const std::string& file) {
   Hid t = string_type(value.size() + 1, file);
@@ -180,6 +196,18 @@ std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
   return out;
 }
 
+bool read_attr_scalar(hid_t obj, const std::string& name, hid_t mem_type, void* buf,
+                      const std::string& file) {
+  if (H5Aexists(obj, name.c_str()) <= 0) return false;
+  Hid attr(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), file, "cannot open attribute " + name),
+           H5Aclose);
+  Hid space(check(H5Aget_space(attr.get()), file, "cannot read attribute " + name), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    fail(file, "attribute " + name + " must be a single number");
+  if (H5Aread(attr.get(), mem_type, buf) < 0) fail(file, "cannot read attribute " + name);
+  return true;
+}
+
 void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                  std::vector<hsize_t> dims, const void* data, const std::string& file) {
   Hid space(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), file,
@@ -192,6 +220,18 @@ void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_
   if (H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     fail(file, "cannot write dataset " + name);
 }
+
+namespace {
+// A cache that holds a few chunks, evicting fully written chunks first (w0 = 1): appends then
+// write each chunk once.
+Hid append_access(std::size_t chunk_bytes, const std::string& file, const std::string& path) {
+  Hid dapl(check(H5Pcreate(H5P_DATASET_ACCESS), file, "cannot make properties for " + path),
+           H5Pclose);
+  check(H5Pset_chunk_cache(dapl.get(), 1031, std::max<std::size_t>(1 << 20, 4 * chunk_bytes), 1.0),
+        file, "cannot set chunk cache of " + path);
+  return dapl;
+}
+}  // namespace
 
 RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                               std::vector<hsize_t> row_dims, std::size_t chunk_bytes,
@@ -228,14 +268,9 @@ RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_typ
     check(H5Pset_deflate(dcpl.get(), unsigned(std::min(gzip_level, 9))), file,
           "cannot set gzip filter of " + path);
   }
-  // A cache that holds a few chunks, evicting fully written chunks first (w0 = 1): appends then
-  // write each chunk once.
-  Hid dapl(check(H5Pcreate(H5P_DATASET_ACCESS), file, "cannot make properties for " + path),
-           H5Pclose);
   std::size_t chunk_total = elem;
   for (hsize_t c : chunk) chunk_total *= c;
-  check(H5Pset_chunk_cache(dapl.get(), 1031, std::max<std::size_t>(1 << 20, 4 * chunk_total), 1.0),
-        file, "cannot set chunk cache of " + path);
+  Hid dapl = append_access(chunk_total, file, path);
 
   RowDataset d;
   d.ds_ = Hid(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
@@ -247,6 +282,43 @@ RowDataset RowDataset::create(hid_t loc, const std::string& name, hid_t file_typ
   d.file_ = file;
   d.path_ = path;
   return d;
+}
+
+RowDataset RowDataset::open(hid_t loc, const std::string& name, hid_t mem_type,
+                            const std::string& file, const std::string& path) {
+  if (object_type(loc, name) != H5O_TYPE_DATASET) fail(file, "missing " + path);
+  Hid probe(check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), file, "cannot open " + path), H5Dclose);
+  Hid dcpl(check(H5Dget_create_plist(probe.get()), file, "cannot inspect " + path), H5Pclose);
+  const auto dims = dims_of(probe.get(), file, path);
+  if (dims.empty() || H5Pget_layout(dcpl.get()) != H5D_CHUNKED)
+    fail(file, path + " is not an extendable dataset (not written by H5mdWriter?)");
+  std::vector<hsize_t> chunk(dims.size());
+  H5Pget_chunk(dcpl.get(), int(chunk.size()), chunk.data());
+  Hid ftype(check(H5Dget_type(probe.get()), file, "cannot inspect " + path), H5Tclose);
+  std::size_t chunk_total = H5Tget_size(ftype.get());
+  for (hsize_t c : chunk) chunk_total *= c;
+  probe.reset();
+  Hid dapl = append_access(chunk_total, file, path);
+  RowDataset d;
+  d.ds_ = Hid(check(H5Dopen2(loc, name.c_str(), dapl.get()), file, "cannot open " + path), H5Dclose);
+  d.mem_type_ = mem_type;
+  d.row_dims_.assign(dims.begin() + 1, dims.end());
+  d.rows_ = dims[0];
+  d.file_ = file;
+  d.path_ = path;
+  return d;
+}
+
+void RowDataset::truncate(hsize_t n) {
+  if (n >= rows_) return;
+  std::vector<hsize_t> dims{n};
+  dims.insert(dims.end(), row_dims_.begin(), row_dims_.end());
+  if (H5Dset_extent(ds_.get(), dims.data()) < 0) fail(file_, "cannot shrink " + path_);
+  rows_ = n;
+}
+
+void RowDataset::read(hsize_t first, hsize_t n, void* buf) const {
+  read_rows(ds_.get(), mem_type_, first, n, buf, file_, path_);
 }
 
 void RowDataset::append(const void* data, hsize_t n) {
@@ -300,8 +372,11 @@ void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
     fail(file, "cannot read " + path + " (file corrupt or truncated?)");
 }
 
-void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
-                     const std::string& path) {
+void check_read_size(hid_t ds, std::uint64_t count, std::uint64_t item_bytes,
+                     const std::string& file, const std::string& path) {
+  if (item_bytes != 0 && count > std::numeric_limits<std::uint64_t>::max() / item_bytes)
+    fail(file, path + " declares an impossible size (corrupt file)");
+  const std::uint64_t bytes = count * item_bytes;
   const hsize_t stored = H5Dget_storage_size(ds);
   if (bytes > (1u << 20) && bytes / 1032 > stored)
     fail(file, path + " declares " + std::to_string(bytes) + " bytes but stores only " +

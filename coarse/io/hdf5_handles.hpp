@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,8 @@ class QuietErrors {
   void* data_ = nullptr;
 };
 
+// The innermost description on HDF5's error stack ("" when empty); does not clear the stack.
+std::string innermost_error();
 // "<file>: <what>" plus the innermost HDF5 error description when the stack has one.
 [[noreturn]] void fail(const std::string& file, const std::string& what);
 // Throws through fail() when an HDF5 call returned a negative id/status.
@@ -84,6 +87,8 @@ std::vector<std::string> child_names(hid_t group, const std::string& file, const
 void write_attr_ints(hid_t obj, const std::string& name, const std::vector<int>& values,
                      const std::string& file);
 void write_attr_int(hid_t obj, const std::string& name, int value, const std::string& file);
+// Creates or overwrites a scalar int64 attribute (same size: HDF5 rewrites it in place).
+void set_attr_i64(hid_t obj, const std::string& name, std::int64_t value, const std::string& file);
 void write_attr_string(hid_t obj, const std::string& name, const std::string& value,
                        const std::string& file);
 void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& values,
@@ -91,6 +96,10 @@ void write_attr_strings(hid_t obj, const std::string& name, const std::vector<st
 // Reads a string or string-array attribute (fixed or variable length); empty when absent.
 std::vector<std::string> read_attr_strings(hid_t obj, const std::string& name,
                                            const std::string& file);
+
+// Reads a scalar numeric attribute as mem_type into buf; false when the attribute is absent.
+bool read_attr_scalar(hid_t obj, const std::string& name, hid_t mem_type, void* buf,
+                      const std::string& file);
 
 // A fixed-size dataset of n rows with the given trailing dimensions, written in one go.
 void write_fixed(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
@@ -105,10 +114,19 @@ class RowDataset {
   static RowDataset create(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                            std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip_level,
                            const std::string& file, const std::string& path);
+  // Opens an existing extendable dataset (to continue a file); its rows are those on disk.
+  static RowDataset open(hid_t loc, const std::string& name, hid_t mem_type,
+                         const std::string& file, const std::string& path);
   // Appends n rows from contiguous memory of mem_type.
   void append(const void* data, hsize_t n);
+  // Drops the rows from n on (n <= rows()).
+  void truncate(hsize_t n);
+  // Reads rows [first, first+n) into buf (mem_type).
+  void read(hsize_t first, hsize_t n, void* buf) const;
   hsize_t rows() const { return rows_; }
   bool valid() const { return ds_.valid(); }
+  hid_t id() const { return ds_.get(); }
+  const std::vector<hsize_t>& row_dims() const { return row_dims_; }
 
  private:
   Hid ds_;
@@ -123,9 +141,10 @@ std::vector<hsize_t> dims_of(hid_t ds, const std::string& file, const std::strin
 // Reads rows [first, first+n) of a dataset (all trailing dimensions) into buf, as mem_type.
 void read_rows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t n, void* buf,
                const std::string& file, const std::string& path);
-// Throws unless reading `bytes` from this dataset is plausible for its stored size: a hostile
-// header could declare huge extents backed by no data. Deflate cannot compress beyond ~1032:1.
-void check_read_size(hid_t ds, std::size_t bytes, const std::string& file,
-                     const std::string& path);
+// Throws unless reading `count` items of `item_bytes` from this dataset is plausible for its
+// stored size: a hostile header could declare huge extents backed by no data (or sizes whose
+// product overflows). Deflate cannot compress beyond ~1032:1.
+void check_read_size(hid_t ds, std::uint64_t count, std::uint64_t item_bytes,
+                     const std::string& file, const std::string& path);
 
 }  // namespace mm::coarse::h5
