@@ -11,7 +11,7 @@ mkdir -p out
   --overlaps data/contact-paths/fig1-path.csv --out out/contact-curve.csv
 # A scaled paper scene (N = 1000, 20x the paper's rate, frictional, kc/k = 20), then its figures.
 "$build/micromacro" run data/scenes/quick.toml --out out/quick --overwrite
-/usr/bin/python3 analysis/plot/mm_plot.py run-curves out/quick/observables.csv out/quick/
+"$build/micromacro" plot out/quick/observables.csv
 # The jamming density of its compression branch, every estimator with its uncertainty.
 "$build/micromacro" jam out/quick/observables.csv --out out/quick/fit.json
 echo "main job done: figures in out/ (contact-curve.png, quick/pressure.png, quick/coordination.png, quick/fractions.png)"
