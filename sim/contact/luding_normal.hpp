@@ -81,10 +81,13 @@ struct LudingPairLaw {
     return f;
   }
 
-  // Elastic energy recoverable along the current un/reloading line (zero at delta_0).
+  // Potential energy of the contact relative to separation along the current branches: unloading
+  // along k2 to delta_min, then along -kc*delta to zero overlap (negative when adhesion wins).
+  // With kc = 0 it is (1/2) k2 (delta - delta_0)^2.
   double elastic_energy(double delta, double delta_max) const {
-    const double d = delta - delta_0(delta_max);
-    return 0.5 * k2(delta_max) * d * d;
+    const double k2v = k2(delta_max), d0 = delta_0(delta_max), dmin = delta_min(delta_max);
+    if (delta <= dmin) return -0.5 * kc * delta * delta;
+    return 0.5 * k2v * ((delta - d0) * (delta - d0) - (dmin - d0) * (dmin - d0)) - 0.5 * kc * dmin * dmin;
   }
 };
 

@@ -252,3 +252,26 @@ TEST(LudingNormalLaw, ExtremeCohesionAndLargeOverlapsStayFinite) {
     ASSERT_GE(f, -p.kc() * d * (1 + 1e-12));
   }
 }
+
+TEST(LudingNormalLaw, ElasticEnergyIsTheWorkOfUnloadingToSeparation) {
+  const ContactParams p = paper_params(2.0);
+  const LudingPairLaw law(p, a12);
+  double dm = 0.0;
+  const double peak = 0.8 * law.delta_max_star;
+  law.force(peak, dm);
+  for (double delta : {0.9 * peak, 0.5 * peak, 0.3 * law.delta_min(dm)}) {
+    // integrate the force while unloading from delta to 0 on a copy of the history
+    double h = dm;
+    const int n = 100000;
+    double work = 0.0, f_prev = law.force(delta, h);
+    for (int i = 1; i <= n; ++i) {
+      const double d = delta * (1.0 - static_cast<double>(i) / n);
+      const double f = d > 0 ? law.force(d, h) : 0.0;
+      work += 0.5 * (f + f_prev) * delta / n;
+      f_prev = f;
+    }
+    double h2 = dm;
+    law.force(delta, h2);
+    EXPECT_NEAR(law.elastic_energy(delta, h2), work, 1e-6 * std::abs(work) + 1e-12) << delta;
+  }
+}
