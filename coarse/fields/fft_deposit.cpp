@@ -67,7 +67,8 @@ FftConvolver::~FftConvolver() {
   for (auto& b : buffers_) fftw_free(b.real), fftw_free(b.spectrum);
 }
 
-void FftConvolver::set_kernel(const Kernel& kernel, bool deconvolve_cic) {
+void FftConvolver::set_kernel(const Kernel& kernel, std::optional<bool> deconvolve) {
+  const bool deconvolve_cic = deconvolve.value_or(kernel.type() != KernelType::heaviside);
   check_kernel_fits(kernel, grid_);
   // The kernel centred on node 0, all periodic images summed, discrete sum normalised.
   double* k = buffers_[0].real;

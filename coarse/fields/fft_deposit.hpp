@@ -10,6 +10,7 @@
 // see docs/coarse-graining.md), FFTW_MEASURE on request.
 #include <fftw3.h>
 
+#include <optional>
 #include <vector>
 
 #include "coarse/fields/cg_sources.hpp"
@@ -27,7 +28,9 @@ class FftConvolver {
   FftConvolver& operator=(const FftConvolver&) = delete;
 
   // The kernel's transform; deconvolve_cic divides it by the CIC window prod sinc^2(pi m/n).
-  void set_kernel(const Kernel& kernel, bool deconvolve_cic = true);
+  // Default: on for the smooth kernels (Gaussian, Lucy: error down 2-10x at h <= w/2), off for
+  // the Heaviside ball, whose jump it amplifies (measured, docs/coarse-graining.md).
+  void set_kernel(const Kernel& kernel, std::optional<bool> deconvolve_cic = {});
   // Convolves components [first, first + count) of `sums` in place.
   void convolve(FieldSums& sums, int first, int count);
   const GridSpec& grid() const { return grid_; }
@@ -47,7 +50,6 @@ class FftConvolver {
 };
 
 struct FftOptions {
-  bool deconvolve_cic = true;
   double samples_per_spacing = 2.0;  // contact segments: points per grid spacing (at least 1)
   int threads = 0;
 };
