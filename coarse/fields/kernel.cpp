@@ -15,12 +15,6 @@ double gaussian_ball_mass(double k) {
   return std::erf(k / std::sqrt(2.0)) - std::sqrt(2.0 / pi) * k * std::exp(-0.5 * k * k);
 }
 
-// int (s^2+q)^{3/2} ds, an antiderivative (q >= 0).
-double antiderivative_r3(double s, double q) {
-  if (q <= 0.0) return 0.25 * s * s * s * std::abs(s);
-  const double r = std::sqrt(s * s + q);
-  return 0.25 * s * r * r * r + 0.375 * q * s * r + 0.375 * q * q * std::asinh(s / std::sqrt(q));
-}
 }  // namespace
 
 KernelType parse_kernel_type(const std::string& name) {
@@ -108,7 +102,9 @@ double Kernel::axial_integral(double s0, double s1, double q) const {
              (std::erf(a * s1) - std::erf(a * s0));
     }
     case KernelType::lucy: {
-      // phi(r)/norm = 1 - 6 r^2/c^2 + 8 r^3/c^3 - 3 r^4/c^4 with r^2 = s^2 + q.
+      // phi(r)/norm = 1 - 6 r^2/c^2 + 8 r^3/c^3 - 3 r^4/c^4 with r^2 = s^2 + q. The r^3 term:
+      // int R^3 ds = s R^3/4 + 3 q s R/8 + 3 q^2/8 asinh(s/sqrt(q)), R = sqrt(s^2 + q); the asinh
+      // difference is taken as one log of |s| + R (no cancellation for s < 0).
       const double c2 = cutoff_ * cutoff_;
       auto even = [&](double s) {
         const double s2 = s * s;
@@ -116,7 +112,14 @@ double Kernel::axial_integral(double s0, double s1, double q) const {
         const double r4 = s * (s2 * s2 / 5.0 + 2.0 * q * s2 / 3.0 + q * q);
         return s - 6.0 * r2 / c2 - 3.0 * r4 / (c2 * c2);
       };
-      const double r3 = antiderivative_r3(s1, q) - antiderivative_r3(s0, q);
+      const double r0 = std::sqrt(s0 * s0 + q), r1 = std::sqrt(s1 * s1 + q);
+      double r3 = 0.25 * (s1 * r1 * r1 * r1 - s0 * r0 * r0 * r0) + 0.375 * q * (s1 * r1 - s0 * r0);
+      if (q > 1e-24 * c2) {  // below, the q^2 term is < 1e-48 c^4: drop it (avoids 0 * inf)
+        const double a0 = std::abs(s0) + r0, a1 = std::abs(s1) + r1;
+        const double asinh_difference =
+            s0 >= 0.0 ? std::log(a1 / a0) : (s1 <= 0.0 ? std::log(a0 / a1) : std::log(a1 * a0 / q));
+        r3 += 0.375 * q * q * asinh_difference;
+      }
       return norm_ * (even(s1) - even(s0) + 8.0 * r3 / (c2 * cutoff_));
     }
   }

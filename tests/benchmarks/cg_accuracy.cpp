@@ -5,6 +5,7 @@
 // Usage: cg_accuracy [quadrature|fft-error|cost] (all by default).
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -79,13 +80,15 @@ void fft_error_table() {
     }
 }
 
+// Median process CPU time (the machine is shared: CPU time, not wall time, is the cost of one
+// thread; with threads > 1 it is the sum over threads).
 template <class F>
 double median_seconds(F f, int runs) {
   std::vector<double> t;
   for (int r = 0; r < runs; ++r) {
-    const auto a = std::chrono::steady_clock::now();
+    const std::clock_t a = std::clock();
     f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    t.push_back(double(std::clock() - a) / CLOCKS_PER_SEC);
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
@@ -126,5 +129,13 @@ int main(int argc, char** argv) {
   const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
   if (!std::strcmp(what, "quadrature") || !std::strcmp(what, "all")) quadrature_table();
   if (!std::strcmp(what, "fft-error") || !std::strcmp(what, "all")) fft_error_table();
+  if (!std::strcmp(what, "profile")) {  // one case for perf: direct, KERNEL, 32^3
+    const Snapshot snap = test::random_packing(5000, 0.73, 5);
+    const CgSources src = make_cg_sources(snap);
+    const Kernel k = Kernel::with_width(parse_kernel_type(argc > 3 ? argv[3] : "lucy"), 1.0);
+    DepositOptions d;
+    d.threads = threads;
+    std::printf("%.4f s\n", median_seconds([&] { FieldSums s(GridSpec::for_box(snap.box, {32, 32, 32})); deposit_direct(k, src, s, d); }, 3));
+  }
   if (!std::strcmp(what, "cost") || !std::strcmp(what, "all")) cost_table(threads);
 }
