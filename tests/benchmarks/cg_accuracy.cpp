@@ -137,5 +137,21 @@ int main(int argc, char** argv) {
     d.threads = threads;
     std::printf("%.4f s\n", median_seconds([&] { FieldSums s(GridSpec::for_box(snap.box, {32, 32, 32})); deposit_direct(k, src, s, d); }, 3));
   }
+  if (!std::strcmp(what, "plans")) {  // FFTW_ESTIMATE vs FFTW_MEASURE: planning and 34-component convolution
+    std::printf("# n flag plan_s convolve34_s\n");
+    for (int n : {32, 64})
+      for (bool measure : {false, true}) {
+        Box b;
+        b.hi = Vec3(33, 33, 33);
+        const GridSpec g = GridSpec::for_box(b, {n, n, n});
+        FftConvolver* c = nullptr;
+        const double tp = median_seconds([&] { c = new FftConvolver(g, measure, 1); }, 1);
+        c->set_kernel(Kernel::with_width(KernelType::gaussian, 1.0));
+        FieldSums s(g);
+        const double tc = median_seconds([&] { c->convolve(s, 0, field_sums::count); }, 5);
+        delete c;
+        std::printf("%d %s %.4f %.4f\n", n, measure ? "MEASURE" : "ESTIMATE", tp, tc);
+      }
+  }
   if (!std::strcmp(what, "cost") || !std::strcmp(what, "all")) cost_table(threads);
 }

@@ -104,6 +104,33 @@ TEST(CgCommand, WritesConservedTimeAveragedFieldsAndXdmf) {
   EXPECT_EQ(items, 14);
 }
 
+// ParaView's own XDMF 3 reader opens fields.xdmf. pvpython takes 3-10 s to start, so this runs
+// only with MM_TEST_PARAVIEW=1 (and ParaView installed).
+TEST(CgCommand, ParaViewOpensTheXdmf) {
+  if (!std::getenv("MM_TEST_PARAVIEW") || std::system("command -v pvpython > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "set MM_TEST_PARAVIEW=1 (needs pvpython)";
+  Trajectory t;
+  const std::string out = t.dir.file("fields.h5"), log = t.dir.file("log.txt");
+  ASSERT_EQ(run(fmt::format("cg {} --out {} --kernel lucy --width 1.0 --grid 16", t.path, out), log), 0) << slurp(log);
+  const auto rho = read_dataset(out, "/fields/density");
+  const std::string script = t.dir.file("open.py");
+  std::ofstream(script) << "import sys\nfrom paraview.simple import *\n"
+                           "r = Xdmf3ReaderS(FileName=[sys.argv[1]])\nr.UpdatePipeline()\n"
+                           "d = servermanager.Fetch(r)\n"
+                           "a = d.GetPointData().GetArray('density')\n"
+                           "print('points', d.GetNumberOfPoints(), 'density', a.GetNumberOfTuples(),"
+                           " a.GetRange(0)[1])\n"
+                           "print('stress', d.GetPointData().GetArray('stress').GetNumberOfComponents())\n";
+  const std::string pv_log = t.dir.file("pv.txt");
+  ASSERT_EQ(std::system(("pvpython " + script + " " + t.dir.file("fields.xdmf") + " > " + pv_log + " 2>&1").c_str()), 0)
+      << slurp(pv_log);
+  double max_rho = 0;
+  for (double r : rho) max_rho = std::max(max_rho, r);
+  const std::string pv = slurp(pv_log);
+  EXPECT_NE(pv.find("points 4096 density 4096 " + fmt::format("{}", max_rho).substr(0, 6)), std::string::npos) << pv;
+  EXPECT_NE(pv.find("stress 9"), std::string::npos) << pv;
+}
+
 TEST(CgCommand, FftAndDirectAgreeThroughTheProgram) {
   Trajectory t;
   const std::string a = t.dir.file("direct.h5"), b = t.dir.file("fft.h5"), log = t.dir.file("log.txt");
