@@ -122,8 +122,12 @@ CgRunResult run_cg(const CgRunOptions& o, std::size_t frame_count, const FrameRe
     }
     box->add(box_average_sums(src));
     if (sums) {
-      if (method == CgMethod::fft) deposit_fft(src, *sums, *convolver, fopt);
-      else deposit_direct(*kernel, src, *sums, dopt);
+      if (method == CgMethod::fft) {  // CIC now, one convolution after the last frame (linearity)
+        deposit_cic(src, *sums, fopt);
+        sums->frames += 1;
+      } else {
+        deposit_direct(*kernel, src, *sums, dopt);
+      }
     }
     meta.times.push_back(snap.time);
     meta.steps.push_back(snap.step);
@@ -131,6 +135,7 @@ CgRunResult run_cg(const CgRunOptions& o, std::size_t frame_count, const FrameRe
     result.mean_c += src.stats.coordination / frames.size();
     result.mean_c4 += src.stats.coordination_4 / frames.size();
   }
+  if (convolver) convolver->convolve(*sums, 0, field_sums::count);
   result.frames = frames.size();
   result.width = kernel->width();
   result.cutoff = kernel->cutoff();

@@ -161,6 +161,13 @@ void deposit_cic(const CgSources& src, FieldSums& raw, const FftOptions& o) {
 }
 
 void deposit_fft(const CgSources& sources, FieldSums& sums, FftConvolver& convolver, const FftOptions& o) {
+  if (sums.frames == 0) {  // empty sums: deposit and convolve in place (no second grid)
+    std::fill(sums.data.begin(), sums.data.end(), 0.0);
+    deposit_cic(sources, sums, o);
+    convolver.convolve(sums, 0, field_sums::count);
+    sums.frames = 1;
+    return;
+  }
   FieldSums raw(sums.grid);
   deposit_cic(sources, raw, o);
   convolver.convolve(raw, 0, field_sums::count);

@@ -57,7 +57,8 @@ struct FftOptions {
 // Cloud-in-cell deposit of the raw charges (no kernel): h^3 sum = the particle sums, exactly.
 void deposit_cic(const CgSources& sources, FieldSums& raw, const FftOptions& options = {});
 
-// Adds one frame (frames += 1) through CIC + convolution. The convolver must be on sums.grid with
+// Adds one frame (frames += 1) through CIC + convolution. (Convolution is linear: a run over many
+// frames may instead sum the frames' deposit_cic and convolve once, as run_cg does.) The convolver must be on sums.grid with
 // the kernel already set.
 void deposit_fft(const CgSources& sources, FieldSums& sums, FftConvolver& convolver,
                  const FftOptions& options = {});

@@ -6,6 +6,7 @@
 
 #include "cg_test_packing.hpp"
 #include "coarse/fields/cg_fields.hpp"
+#include "coarse/fields/cg_run.hpp"
 #include "coarse/fields/direct_deposit.hpp"
 #include "coarse/fields/fft_deposit.hpp"
 
@@ -235,4 +236,32 @@ TEST(CgFields, BadSnapshotsGiveClearErrors) {
   FieldSums coarse(GridSpec::for_box(src.box, {2, 2, 2}));
   EXPECT_THROW(deposit_direct(Kernel::with_width(KernelType::lucy, 0.1), src, coarse), std::invalid_argument);
   EXPECT_THROW(deposit_direct(Kernel::with_width(KernelType::lucy, 100.0), src, coarse), std::invalid_argument);
+}
+
+TEST(CgFields, RunCgFftConvolvesOnceForAllFramesExactly) {
+  // run_cg sums the frames' CIC deposits and convolves once; by linearity that equals convolving
+  // every frame, which is what deposit_fft does.
+  Snapshot a = test::random_packing(150, 0.5, 14), b = a;
+  for (auto& x : b.particles.position) x += Vec3(0.2, 0.7, -0.4);
+  for (auto& f : b.contacts->force) f *= 2.0;
+  const std::vector<Snapshot> frames{a, b};
+  CgRunOptions o;
+  o.kernel = KernelType::lucy;
+  o.width = 1.0;
+  o.grid = {16, 16, 16};
+  o.method = CgMethod::fft;
+  const CgRunResult r = run_cg(o, 2, [&](std::size_t f) { return frames[f]; }, "two frames");
+  EXPECT_EQ(r.method, "fft");
+  EXPECT_EQ(r.fields.frames, 2);
+  FieldSums manual(GridSpec::for_box(a.box, o.grid));
+  FftConvolver conv(manual.grid);
+  conv.set_kernel(Kernel::with_width(KernelType::lucy, 1.0));
+  for (const auto& s : frames) deposit_fft(make_cg_sources(s), manual, conv);
+  const CgFields m = form_fields(manual);
+  for (const char* name : {"density", "contact_stress", "kinetic_stress", "fabric"})
+    EXPECT_LT(rel_l2(r.fields.get(name), m.get(name)), 1e-12) << name;
+  // And the box average printed by the CLI is the exact one.
+  const Eigen::Matrix3d v = 0.5 * (test::contact_virial(a) + test::contact_virial(b));
+  for (int e = 0; e < 9; ++e)
+    EXPECT_NEAR(r.box_average.get("contact_stress").values[e], v(e / 3, e % 3), 1e-13 * v.norm());
 }
