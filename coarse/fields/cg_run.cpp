@@ -61,16 +61,16 @@ std::vector<std::size_t> FrameRange::indices(std::size_t frame_count) const {
 
 CgMethod pick_method(const Kernel& kernel, const GridSpec& grid, std::size_t particles, std::size_t contacts) {
   if (kernel.type() == KernelType::heaviside) return CgMethod::direct;
-  double h_max = 0.0, h_min = grid.spacing(0);
-  for (int a = 0; a < 3; ++a) h_max = std::max(h_max, grid.spacing(a)), h_min = std::min(h_min, grid.spacing(a));
-  if (h_max > 0.5 * kernel.width()) return CgMethod::direct;
-  // Cost model fitted to the measured table (docs/coarse-graining.md), in seconds of one core:
-  // direct ~ 8e-9 s per particle-node and 3e-8 s per contact-node inside the cutoff;
-  // FFT ~ 34 components x 2 transforms x 5 N log2 N flops at ~1 GFlop/s, plus the deposit.
+  double h_max = 0.0;
+  for (int a = 0; a < 3; ++a) h_max = std::max(h_max, grid.spacing(a));
+  if (h_max > 0.6 * kernel.width()) return CgMethod::direct;
+  // Cost model fitted to the measured table (docs/coarse-graining.md), seconds of one core:
+  // direct ~ 7.5e-8 s per (particle or contact) x node inside the cutoff ball;
+  // FFT ~ 5e-8 s x N log2 N (34 components, forward + backward) + 2e-7 s per particle/contact.
   const double nodes_in_ball = 4.0 / 3.0 * M_PI * std::pow(kernel.cutoff(), 3) / grid.cell_volume();
-  const double direct = nodes_in_ball * (8e-9 * particles + 3e-8 * contacts);
+  const double direct = 7.5e-8 * nodes_in_ball * double(particles + contacts);
   const double n = double(grid.nodes());
-  const double fft = 34.0 * 2.0 * 5.0 * n * std::log2(n) * 1e-9 + 2e-7 * (particles + contacts);
+  const double fft = 5e-8 * n * std::log2(std::max(n, 2.0)) + 2e-7 * double(particles + contacts);
   return direct > fft ? CgMethod::fft : CgMethod::direct;
 }
 

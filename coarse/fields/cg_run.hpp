@@ -53,7 +53,7 @@ struct CgRunResult {
 };
 
 // The rule behind --method auto (docs/coarse-graining.md): FFT when the kernel is smooth
-// (Gaussian, Lucy), the grid resolves it (h_max <= w/2, FFT error < 1%) and the estimated direct
+// (Gaussian, Lucy), the grid resolves it (h_max <= 0.6 w: FFT error below ~1%) and the modelled direct
 // cost exceeds the FFT cost; direct otherwise.
 CgMethod pick_method(const Kernel& kernel, const GridSpec& grid, std::size_t particles, std::size_t contacts);
 

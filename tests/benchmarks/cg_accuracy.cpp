@@ -2,7 +2,7 @@
 //  1. the grid quadrature error of each kernel (h^3 sum phi - 1, worst over random positions);
 //  2. the FFT path's relative L2 error against the direct path as a function of h/w;
 //  3. the cost of both paths on a dense 5000-particle packing (median of runs).
-// Usage: cg_accuracy [quadrature|fft-error|cost] (all by default).
+// Usage: cg_accuracy [quadrature|fft-error|cost|plans|profile|write-trajectory] [threads] [arg]
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -14,6 +14,7 @@
 #include "coarse/fields/cg_fields.hpp"
 #include "coarse/fields/direct_deposit.hpp"
 #include "coarse/fields/fft_deposit.hpp"
+#include "coarse/io/h5md_writer.hpp"
 
 using namespace mm::coarse;
 
@@ -109,10 +110,10 @@ void cost_table(int threads) {
       d.threads = threads;
       FftOptions fo;
       fo.threads = threads;
-      const double td = median_seconds([&] { FieldSums s(g); deposit_direct(k, src, s, d); }, 5);
+      const double td = median_seconds([&] { FieldSums s(g); deposit_direct(k, src, s, d); }, 7);
       FftConvolver* conv = nullptr;
       const double tp = median_seconds([&] { delete conv; conv = new FftConvolver(g, false, threads); conv->set_kernel(k); }, 1);
-      const double tf = median_seconds([&] { FieldSums s(g); deposit_fft(src, s, *conv, fo); }, 5);
+      const double tf = median_seconds([&] { FieldSums s(g); deposit_fft(src, s, *conv, fo); }, 7);
       FieldSums s(g);
       deposit_direct(k, src, s, d);
       const double tform = median_seconds([&] { form_fields(s); }, 3);
@@ -136,6 +137,13 @@ int main(int argc, char** argv) {
     DepositOptions d;
     d.threads = threads;
     std::printf("%.4f s\n", median_seconds([&] { FieldSums s(GridSpec::for_box(snap.box, {32, 32, 32})); deposit_direct(k, src, s, d); }, 3));
+  }
+  if (!std::strcmp(what, "write-trajectory") && argc > 3) {  // the 5000-particle snapshot as H5MD
+    mm::coarse::H5mdWriterOptions wo;
+    wo.overwrite = true;
+    mm::coarse::H5mdWriter w(argv[3], wo);
+    w.append(test::random_packing(5000, 0.73, 5));
+    w.close();
   }
   if (!std::strcmp(what, "plans")) {  // FFTW_ESTIMATE vs FFTW_MEASURE: planning and 34-component convolution
     std::printf("# n flag plan_s convolve34_s\n");

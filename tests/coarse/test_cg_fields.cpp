@@ -265,3 +265,18 @@ TEST(CgFields, RunCgFftConvolvesOnceForAllFramesExactly) {
   for (int e = 0; e < 9; ++e)
     EXPECT_NEAR(r.box_average.get("contact_stress").values[e], v(e / 3, e % 3), 1e-13 * v.norm());
 }
+
+TEST(CgFields, AutoMethodFollowsTheDocumentedRule) {
+  Box b;
+  b.hi = Vec3(33, 33, 33);
+  const Kernel g = Kernel::with_width(KernelType::gaussian, 1.0);
+  // h = w: the FFT error (~2%) is too large: direct.
+  EXPECT_EQ(pick_method(g, GridSpec::for_box(b, {32, 32, 32}), 5000, 15000), CgMethod::direct);
+  // h = w/2 on the dense packing: the direct path's (c/h)^3 nodes per particle cost more.
+  EXPECT_EQ(pick_method(g, GridSpec::for_box(b, {66, 66, 66}), 5000, 15000), CgMethod::fft);
+  // A few particles on a fine grid: direct is cheaper than transforming 34 components.
+  EXPECT_EQ(pick_method(g, GridSpec::for_box(b, {128, 128, 128}), 3, 0), CgMethod::direct);
+  // Heaviside: the FFT's CIC smoothing of the jump (5-10% error): always direct.
+  EXPECT_EQ(pick_method(Kernel::with_width(KernelType::heaviside, 1.0), GridSpec::for_box(b, {128, 128, 128}),
+                        5000, 15000), CgMethod::direct);
+}
