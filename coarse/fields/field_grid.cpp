@@ -1,5 +1,7 @@
 #include "coarse/fields/field_grid.hpp"
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 
 namespace mm::coarse {
@@ -7,8 +9,10 @@ namespace mm::coarse {
 GridSpec GridSpec::for_box(const Box& box, std::array<int, 3> n) {
   for (int a = 0; a < 3; ++a)
     if (n[a] < 1 || n[a] > 4096) throw std::invalid_argument("grid size must be in 1..4096 per axis");
-  if (double(n[0]) * n[1] * n[2] > 512.0 * 512.0 * 512.0)
-    throw std::invalid_argument("grid has more than 512^3 nodes");
+  // Bounded memory: the sums take 34 doubles per node and the formed fields 60 more.
+  if (double(n[0]) * n[1] * n[2] > double(max_nodes))
+    throw std::invalid_argument(fmt::format("grid {}x{}x{} has more than {} nodes (~{:.1f} GB of fields)", n[0],
+                                            n[1], n[2], max_nodes, double(max_nodes) * 94 * 8 / 1e9));
   const Vec3 l = box.lengths();
   if (!(l.minCoeff() > 0.0) || !l.allFinite())
     throw std::invalid_argument("box lengths must be positive and finite");

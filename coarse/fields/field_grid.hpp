@@ -33,6 +33,7 @@ constexpr std::array<int, 6> sym_a{0, 0, 0, 1, 1, 2}, sym_b{0, 1, 2, 1, 2, 2};
 }  // namespace field_sums
 
 struct GridSpec {
+  static constexpr std::size_t max_nodes = std::size_t(1) << 22;  // e.g. 161^3
   std::array<int, 3> n{1, 1, 1};
   Vec3 lo = Vec3::Zero();
   Vec3 length = Vec3::Ones();

@@ -236,6 +236,9 @@ TEST(CgFields, BadSnapshotsGiveClearErrors) {
   FieldSums coarse(GridSpec::for_box(src.box, {2, 2, 2}));
   EXPECT_THROW(deposit_direct(Kernel::with_width(KernelType::lucy, 0.1), src, coarse), std::invalid_argument);
   EXPECT_THROW(deposit_direct(Kernel::with_width(KernelType::lucy, 100.0), src, coarse), std::invalid_argument);
+  // Hostile grid sizes are refused before any allocation.
+  EXPECT_THROW(GridSpec::for_box(src.box, {4096, 4096, 4096}), std::invalid_argument);
+  EXPECT_THROW(GridSpec::for_box(src.box, {0, 4, 4}), std::invalid_argument);
 }
 
 TEST(CgFields, RunCgFftConvolvesOnceForAllFramesExactly) {
