@@ -111,23 +111,29 @@ TEST(CgCommand, ParaViewOpensTheXdmf) {
     GTEST_SKIP() << "set MM_TEST_PARAVIEW=1 (needs pvpython)";
   Trajectory t;
   const std::string out = t.dir.file("fields.h5"), log = t.dir.file("log.txt");
-  ASSERT_EQ(run(fmt::format("cg {} --out {} --kernel lucy --width 1.0 --grid 16", t.path, out), log), 0) << slurp(log);
+  // A non-cubic grid and an origin with distinct components catch any axis-order mistake.
+  ASSERT_EQ(run(fmt::format("cg {} --out {} --kernel lucy --width 1.0 --grid 16,12,10", t.path, out), log), 0)
+      << slurp(log);
   const auto rho = read_dataset(out, "/fields/density");
+  const auto x = read_dataset(out, "/grid/x"), y = read_dataset(out, "/grid/y"), z = read_dataset(out, "/grid/z");
   const std::string script = t.dir.file("open.py");
   std::ofstream(script) << "import sys\nfrom paraview.simple import *\n"
                            "r = Xdmf3ReaderS(FileName=[sys.argv[1]])\nr.UpdatePipeline()\n"
                            "d = servermanager.Fetch(r)\n"
-                           "a = d.GetPointData().GetArray('density')\n"
-                           "print('points', d.GetNumberOfPoints(), 'density', a.GetNumberOfTuples(),"
-                           " a.GetRange(0)[1])\n"
+                           "print('dims %d %d %d' % tuple(d.GetDimensions()))\n"
+                           "print('bounds ' + ' '.join('%.6f' % b for b in d.GetBounds()))\n"
+                           "p = d.FindPoint(" << fmt::format("{:.17g}, {:.17g}, {:.17g}", x[3], y[5], z[7]) << ")\n"
+                           "print('rho %.12g' % d.GetPointData().GetArray('density').GetValue(p))\n"
                            "print('stress', d.GetPointData().GetArray('stress').GetNumberOfComponents())\n";
   const std::string pv_log = t.dir.file("pv.txt");
   ASSERT_EQ(std::system(("pvpython " + script + " " + t.dir.file("fields.xdmf") + " > " + pv_log + " 2>&1").c_str()), 0)
       << slurp(pv_log);
-  double max_rho = 0;
-  for (double r : rho) max_rho = std::max(max_rho, r);
   const std::string pv = slurp(pv_log);
-  EXPECT_NE(pv.find("points 4096 density 4096 " + fmt::format("{}", max_rho).substr(0, 6)), std::string::npos) << pv;
+  EXPECT_NE(pv.find("dims 16 12 10"), std::string::npos) << pv;
+  EXPECT_NE(pv.find(fmt::format("bounds {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}", x.front(), x.back(), y.front(),
+                                y.back(), z.front(), z.back())), std::string::npos) << pv;
+  // The node (i, j, k) = (3, 5, 7) carries the value stored at [7][5][3].
+  EXPECT_NE(pv.find(fmt::format("rho {:.12g}", rho[(7 * 12 + 5) * 16 + 3])), std::string::npos) << pv;
   EXPECT_NE(pv.find("stress 9"), std::string::npos) << pv;
 }
 
