@@ -15,7 +15,7 @@ namespace {
 // Leading rows of a step dataset with step <= after (steps increase along a run).
 hsize_t rows_up_to(const RowDataset& step, hsize_t rows, std::int64_t after,
                    const std::string& file, const std::string& path) {
-  h5::check_read_size(step.id(), std::size_t(rows) * 8, file, path);
+  h5::check_read_size(step.id(), rows, 8, file, path);
   std::vector<std::int64_t> steps(rows);
   step.read(0, rows, steps.data());
   hsize_t keep = 0;
@@ -115,8 +115,13 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
       h5::read_rows(ds.get(), mtype, 0, n, buf, path, P + "/" + name);
     };
     read_fixed("id", H5T_NATIVE_INT64, ids.data());
+    id_set.insert(ids.begin(), ids.end());
     read_fixed("radius", H5T_NATIVE_DOUBLE, radius.data());
     read_fixed("mass", H5T_NATIVE_DOUBLE, mass.data());
+    if (h5::object_type(all, "species") == H5O_TYPE_DATASET) {
+      types.resize(n);
+      read_fixed("species", H5T_NATIVE_INT, types.data());
+    }
 
     if (has_contacts) {
       // Contacts of the kept frames end where the last kept frame's rows end.
