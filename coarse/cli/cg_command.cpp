@@ -7,6 +7,7 @@
 
 #include "coarse/fields/cg_run.hpp"
 #include "coarse/io/h5md_reader.hpp"
+#include "coarse/io/trajectory_reader.hpp"
 
 namespace mm::coarse {
 
@@ -18,6 +19,8 @@ struct CgCommandOptions {
   std::optional<double> width, width_mean_radius, cutoff;
   bool global = false;
   int threads = 0;
+  std::string format = "auto";
+  io::ReadOptions read;
 };
 
 std::array<int, 3> parse_grid(const std::string& text) {
@@ -56,12 +59,17 @@ void run(const CgCommandOptions& c) {
   o.frames = FrameRange::parse(c.frames);
   o.rattlers = parse_rattler_mode(c.rattlers);
   o.threads = c.threads;
-  if (!is_h5md_file(c.input))
-    throw std::runtime_error(fmt::format("{}: not an H5MD trajectory (convert other engines' dumps with "
-                                         "`micromacro convert`)", c.input));
-  const H5mdReader reader(c.input);
-  const CgRunResult r = run_cg(o, reader.frame_count(), [&](std::size_t f) { return reader.read_frame(f); },
-                               c.input);
+  io::ReadOptions read = c.read;
+  read.format = io::parse_dump_format(c.format);
+  CgRunResult r;
+  if (read.format == io::DumpFormat::h5md ||
+      (read.format == io::DumpFormat::automatic && is_h5md_file(c.input))) {
+    const H5mdReader reader(c.input);  // random access, one frame in memory
+    r = run_cg(o, reader.frame_count(), [&](std::size_t f) { return reader.read_frame(f); }, c.input);
+  } else {  // other engines' dumps (docs/dump-formats.md): read through, then select frames
+    const std::vector<Snapshot> frames = io::read_trajectory(c.input, read);
+    r = run_cg(o, frames.size(), [&](std::size_t f) { return frames[f]; }, c.input);
+  }
   const auto& s = r.box_average.get("stress").values;
   fmt::print("cg: {} frame(s), kernel {} width {:.6g} cutoff {:.6g}, method {}\n", r.frames, c.kernel,
              r.width, r.cutoff, r.method);
@@ -77,7 +85,14 @@ void run(const CgCommandOptions& c) {
 void add_cg_command(CLI::App& app) {
   auto o = std::make_shared<CgCommandOptions>();
   CLI::App* sub = app.add_subcommand("cg", "Coarse-grained continuum fields of a trajectory (fields.h5 + .xdmf)");
-  sub->add_option("input", o->input, "Trajectory (micromacro H5MD)")->required()->check(CLI::ExistingFile);
+  sub->add_option("input", o->input, "Trajectory: micromacro H5MD, LAMMPS/LIGGGHTS atom dump (or `dump.*` "
+                                     "pattern), MercuryDPM .data")->required();
+  sub->add_option("--format", o->format, "auto|lammps|liggghts|mercurydpm|h5md (auto: by content)")
+      ->capture_default_str();
+  sub->add_option("--contacts", o->read.contacts, "Contact file: LAMMPS/LIGGGHTS dump local (or pattern), MercuryDPM .fstat");
+  sub->add_option("--columns", o->read.contact_columns, "Contact-file column mapping (docs/dump-formats.md)");
+  sub->add_option("--density", o->read.density, "Material density, for masses when the dump has none");
+  sub->add_option("--radius", o->read.radius, "Particle radius when the dump has no radius/diameter column");
   sub->add_option("--out", o->out, "fields.h5 (grid; an .xdmf is written beside it) or .csv (profile)");
   sub->add_option("--kernel", o->kernel, "gaussian | lucy | heaviside")->capture_default_str();
   auto* w = sub->add_option("--width", o->width, "Kernel width W: its per-axis standard deviation");

@@ -6,12 +6,15 @@
 
 #include <cstdlib>
 #include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
 
 #include "cg_test_packing.hpp"
+#include "coarse/fields/box_average.hpp"
 #include "coarse/io/h5md_writer.hpp"
+#include "coarse/io/trajectory_reader.hpp"
 #include "h5md_test_util.hpp"
 
 using namespace mm::coarse;
@@ -174,7 +177,31 @@ TEST(CgCommand, BadInputGivesClearErrors) {
   EXPECT_NE(slurp(log).find("selects none"), std::string::npos) << slurp(log);
   std::ofstream(t.dir.file("junk.h5")) << "not hdf5";
   EXPECT_NE(run(fmt::format("cg {} --out {}", t.dir.file("junk.h5"), t.dir.file("x.h5")), log), 0);
-  EXPECT_NE(slurp(log).find("not an H5MD trajectory"), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find("junk.h5"), std::string::npos) << slurp(log);
   EXPECT_NE(run(fmt::format("cg {} --out {} --width 100", t.path, t.dir.file("x.h5")), log), 0);
   EXPECT_NE(slurp(log).find("exceeds the box length"), std::string::npos) << slurp(log);
+}
+
+TEST(CgCommand, MercuryDpmRunThroughTheDumpReaders) {
+  // A real MercuryDPM run (its .data + .fstat, shared peers): the program reads it through the
+  // dump readers, and the grid's box mean of the contact stress equals the dumps helper's
+  // independent box_average (1/V) sum f (x) l of the same frame.
+  const std::string data = std::string(MM_SHARED_DIR) + "/peers/mercurydpm/smoke.data";
+  if (!std::filesystem::exists(data)) GTEST_SKIP() << data << " not found";
+  test::ScratchDir dir;
+  const std::string out = dir.file("fields.h5"), log = dir.file("log.txt");
+  ASSERT_EQ(run(fmt::format("cg {} --out {} --frames 2 --grid 12 --kernel lucy --width 1.0 --method direct", data, out), log), 0)
+      << slurp(log);
+  const std::vector<Snapshot> frames = io::read_trajectory(data, {});
+  ASSERT_GE(frames.size(), 3u);
+  const BoxAverage expected = box_average(frames[2]);
+  const auto sc = read_dataset(out, "/fields/contact_stress");
+  const std::size_t nodes = sc.size() / 9;
+  for (int e = 0; e < 9; ++e) {
+    double mean = 0;
+    for (std::size_t n = 0; n < nodes; ++n) mean += sc[9 * n + e] / nodes;
+    EXPECT_NEAR(mean, expected.contact_stress(e / 3, e % 3), 1e-9 * expected.contact_stress.norm()) << e;
+  }
+  EXPECT_NE(slurp(log).find(fmt::format("volume fraction nu = {:.9f}", expected.volume_fraction)), std::string::npos)
+      << slurp(log);
 }
