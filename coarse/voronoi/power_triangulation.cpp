@@ -1,0 +1,235 @@
+// The only translation unit of micromacro that includes CGAL (it is slow to compile): builds the
+// regular triangulation and hands its tetrahedra and edges to CellSums (power_geometry.cpp).
+#include "coarse/voronoi/power_triangulation.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Periodic_3_regular_triangulation_3.h>
+#include <CGAL/Periodic_3_regular_triangulation_traits_3.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Regular_triangulation_cell_base_3.h>
+#include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace mm::coarse::power {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+namespace p3 {
+using Gt = CGAL::Periodic_3_regular_triangulation_traits_3<K>;
+using VbDS = CGAL::Periodic_3_triangulation_ds_vertex_base_3<>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, Gt,
+                                                       CGAL::Regular_triangulation_vertex_base_3<Gt, VbDS>>;
+using CbDS = CGAL::Periodic_3_triangulation_ds_cell_base_3<>;
+using Cb = CGAL::Regular_triangulation_cell_base_3<Gt, CbDS>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using Triangulation = CGAL::Periodic_3_regular_triangulation_3<Gt, Tds>;
+}  // namespace p3
+
+namespace r3 {
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
+using Cb = CGAL::Regular_triangulation_cell_base_3<K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using Triangulation = CGAL::Regular_triangulation_3<K, Tds>;
+}  // namespace r3
+
+Vec3 to_vec(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+
+struct CoordinateHash {
+  std::size_t operator()(const std::array<double, 3>& x) const {
+    std::size_t h = 0;
+    for (double c : x) h = h * 1000003u ^ std::hash<double>{}(c);
+    return h;
+  }
+};
+
+// CGAL's range insert. With is_large_point_set it starts from 288 dummy points that already form
+// a 1-sheeted covering (no 27-fold work) and removes them at the end; when the final point set
+// cannot be 1-sheeted, CGAL 5.5 may leave a dummy behind, so that case is reported (false) and
+// the caller falls back. Vertices get their particle back through their exact coordinates.
+bool insert_periodic(const PeriodicPoints& pts, bool large_point_set, p3::Triangulation& tr) {
+  const std::size_t n = pts.position.size();
+  std::vector<p3::Gt::Weighted_point_3> points(n);
+  std::unordered_map<std::array<double, 3>, int, CoordinateHash> index;
+  index.reserve(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = pts.position[i];
+    points[i] = p3::Gt::Weighted_point_3(K::Point_3(x.x(), x.y(), x.z()), pts.radius[i] * pts.radius[i]);
+    const auto [it, fresh] = index.emplace(std::array<double, 3>{x.x(), x.y(), x.z()}, static_cast<int>(i));
+    if (!fresh)
+      throw std::runtime_error(fmt::format("particles {} and {} have the same centre", it->second, i));
+  }
+  tr.insert(points.begin(), points.end(), large_point_set);
+  for (auto v = tr.vertices_begin(); v != tr.vertices_end(); ++v) {
+    const auto& p = tr.get_original_vertex(v)->point().point();
+    const auto it = index.find({p.x(), p.y(), p.z()});
+    if (it == index.end()) return false;  // a dummy point survived
+    v->info() = it->second;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string triangulate_periodic(const PeriodicPoints& pts, CellSums& sums, bool accept_27_sheets) {
+  const double L = pts.length.x();
+  const p3::Triangulation::Iso_cuboid domain(0, 0, 0, L, L, L);
+  p3::Triangulation tr(domain);
+  // The dummy-point start pays off for large sets only; with few points CGAL stays 27-sheeted
+  // anyway and removing 288 dummies there costs seconds. Below the threshold, automatic mode
+  // leaves the work to the images method.
+  const bool large = pts.position.size() >= kLargePointSet;
+  if (!large && !accept_27_sheets) return {};
+  if (!large || !insert_periodic(pts, true, tr) || !tr.is_1_cover()) {
+    if (!accept_27_sheets) return {};
+    // CGAL's other path: random points one by one in the 27-sheeted covering until it can be
+    // 1-sheeted (possibly never: small N, big holes), then the sorted rest. Slower, never leaks.
+    tr = p3::Triangulation(domain);
+    if (!insert_periodic(pts, false, tr))
+      throw std::logic_error("power cells: CGAL left a vertex that is not a particle");
+  }
+  const bool one_cover = tr.is_1_cover();
+  // In the 27-sheeted covering the triangulation is of the 3L-torus holding 27 copies of every
+  // point: the same periodic point set, hence the same cells. Only the original copies collect.
+  // Every vertex, virtual copies included, was given its particle by insert_periodic.
+  auto particle_of = [](p3::Triangulation::Vertex_handle v) { return v->info(); };
+  auto owner_of = [&](p3::Triangulation::Vertex_handle v) {
+    return (one_cover || !tr.is_virtual(v)) ? v->info() : -1;
+  };
+  auto position = [&](p3::Triangulation::Cell_handle c, int k) {
+    const auto off = tr.get_offset(c, k);
+    const auto& p = c->vertex(k)->point().point();
+    return Vec3(p.x() + L * off.x(), p.y() + L * off.y(), p.z() + L * off.z());
+  };
+  for (auto c = tr.cells_begin(); c != tr.cells_end(); ++c) {
+    std::array<Vec3, 4> p;
+    std::array<double, 4> w;
+    std::array<int, 4> owner;
+    for (int k = 0; k < 4; ++k) {
+      p[k] = position(c, k);
+      const double r = pts.radius[particle_of(c->vertex(k))];
+      w[k] = r * r;
+      owner[k] = owner_of(c->vertex(k));
+    }
+    sums.add_tetrahedron(p, w, owner);
+  }
+  for (auto e = tr.edges_begin(); e != tr.edges_end(); ++e) {
+    const auto c = e->first;
+    const auto vi = c->vertex(e->second), vj = c->vertex(e->third);
+    const Vec3 xi = position(c, e->second), xj = position(c, e->third);
+    if (const int oi = owner_of(vi); oi >= 0) sums.add_face(oi, xi, xj, pts.radius[particle_of(vj)]);
+    if (const int oj = owner_of(vj); oj >= 0) sums.add_face(oj, xj, xi, pts.radius[particle_of(vi)]);
+  }
+  return one_cover ? "1-sheeted" : "27-sheeted";
+}
+
+namespace {
+
+struct Image {
+  int particle;
+  bool original;
+};
+
+// One attempt with images within `layer` of the box. Returns false if some cell may be
+// incomplete (touches the hull, or could be cut by an image left out).
+bool triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& sums) {
+  const std::size_t n = pts.position.size();
+  const Vec3 L = pts.length;
+  std::array<int, 3> reach;
+  for (int a = 0; a < 3; ++a) reach[a] = static_cast<int>(std::ceil(layer / L[a]));
+  std::vector<std::pair<K::Weighted_point_3, int>> points;
+  std::vector<Image> images;
+  points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = -reach[0]; a <= reach[0]; ++a)
+      for (int b = -reach[1]; b <= reach[1]; ++b)
+        for (int c = -reach[2]; c <= reach[2]; ++c) {
+          const Vec3 y = pts.position[i] + Vec3(a * L.x(), b * L.y(), c * L.z());
+          double out2 = 0.0;  // squared distance from the box
+          for (int ax = 0; ax < 3; ++ax) {
+            const double o = std::max({0.0, -y[ax], y[ax] - L[ax]});
+            out2 += o * o;
+          }
+          if (out2 > layer * layer) continue;
+          const double r = pts.radius[i];
+          points.emplace_back(K::Weighted_point_3(K::Point_3(y.x(), y.y(), y.z()), r * r),
+                              static_cast<int>(images.size()));
+          images.push_back({static_cast<int>(i), a == 0 && b == 0 && c == 0});
+        }
+  r3::Triangulation tr;
+  tr.insert(points.begin(), points.end());
+  if (tr.dimension() < 3) return false;
+  std::vector<char> incomplete(n, 0);
+  auto owner_of = [&](r3::Triangulation::Vertex_handle v) {
+    const Image& im = images[v->info()];
+    return im.original ? im.particle : -1;
+  };
+  for (auto c = tr.all_cells_begin(); c != tr.all_cells_end(); ++c) {
+    if (tr.is_infinite(c)) {
+      for (int k = 0; k < 4; ++k)
+        if (!tr.is_infinite(c->vertex(k)))
+          if (const int o = owner_of(c->vertex(k)); o >= 0) incomplete[o] = 1;
+      continue;
+    }
+    std::array<Vec3, 4> p;
+    std::array<double, 4> w;
+    std::array<int, 4> owner;
+    for (int k = 0; k < 4; ++k) {
+      p[k] = to_vec(c->vertex(k)->point().point());
+      w[k] = c->vertex(k)->point().weight();
+      owner[k] = owner_of(c->vertex(k));
+    }
+    sums.add_tetrahedron(p, w, owner);
+  }
+  for (auto e = tr.finite_edges_begin(); e != tr.finite_edges_end(); ++e) {
+    const auto vi = e->first->vertex(e->second), vj = e->first->vertex(e->third);
+    const Vec3 xi = to_vec(vi->point().point()), xj = to_vec(vj->point().point());
+    if (const int oi = owner_of(vi); oi >= 0) sums.add_face(oi, xi, xj, pts.radius[images[vj->info()].particle]);
+    if (const int oj = owner_of(vj); oj >= 0) sums.add_face(oj, xj, xi, pts.radius[images[vi->info()].particle]);
+  }
+  // A point y of cell i lies within R_i of x_i, so pi_i(y) <= R_i^2 - r_i^2, while an image
+  // left out lies beyond `layer` from x_i: pi_j(y) > (layer - R_i)^2 - rmax^2. No such j can cut
+  // the cell when (layer - R_i)^2 - rmax^2 >= R_i^2 - r_i^2.
+  const double rmax = *std::max_element(pts.radius.begin(), pts.radius.end());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (incomplete[i]) return false;
+    if (!sums.present[i]) continue;  // hidden among a subset: hidden among all
+    const double R = std::sqrt(sums.reach2[i]), ri = pts.radius[i];
+    if (layer < R || (layer - R) * (layer - R) - rmax * rmax < R * R - ri * ri) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void triangulate_with_images(const PeriodicPoints& pts, CellSums& sums) {
+  const std::size_t n = pts.position.size();
+  const Vec3 L = pts.length;
+  const double rmax = *std::max_element(pts.radius.begin(), pts.radius.end());
+  // Images of i itself bound its cell by the box's Voronoi cell: R_i <= |L|/2, so this layer
+  // always suffices.
+  const double half_diagonal = 0.5 * L.norm();
+  const double enough = half_diagonal + std::sqrt(half_diagonal * half_diagonal + rmax * rmax);
+  const double spacing = std::cbrt(L.x() * L.y() * L.z() / static_cast<double>(n));
+  double layer = std::min(enough, 3.0 * spacing + 2.0 * rmax);
+  for (;;) {
+    CellSums attempt(sums.radius);
+    if (triangulate_images_once(pts, layer, attempt)) {
+      sums = std::move(attempt);
+      return;
+    }
+    if (layer >= enough)
+      throw std::logic_error("power cells: images up to the provable layer did not close every cell");
+    layer = std::min(enough, 2.0 * layer);
+  }
+}
+
+}  // namespace mm::coarse::power

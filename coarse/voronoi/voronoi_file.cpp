@@ -1,0 +1,56 @@
+#include "coarse/voronoi/voronoi_file.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+#include "coarse/voronoi/sphere_text_reader.hpp"
+
+namespace mm::coarse {
+
+VoronoiFileSummary write_power_cells_csv(const Snapshot& s, const PowerCells& c, const std::string& out) {
+  const Particles& p = s.particles;
+  VoronoiFileSummary sum;
+  sum.particles = p.size();
+  sum.hidden = c.hidden;
+  sum.overlap_correction_inexact = c.overlap_correction_inexact;
+  sum.method = c.method;
+  double balls = 0.0, in_cells = 0.0, cells = 0.0;
+  const std::string tmp = out + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error(fmt::format("{}: cannot write", out));
+    f << "id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours\n";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = p.radius[i];
+      balls += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+      in_cells += c.ball_volume_in_cell[i];
+      cells += c.cell_volume[i];
+      const std::int64_t id = p.id.size() == p.size() ? p.id[i] : static_cast<std::int64_t>(i);
+      f << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", id, r, c.cell_volume[i],
+                       c.local_volume_fraction[i], c.overlap_corrected_volume_fraction[i],
+                       c.neighbour_count[i]);
+    }
+    if (!f) throw std::runtime_error(fmt::format("{}: write failed", out));
+  }
+  std::filesystem::rename(tmp, out);
+  const double volume = s.box.volume();
+  sum.volume_fraction = balls / volume;
+  sum.overlap_corrected_volume_fraction = in_cells / volume;
+  sum.cell_volume_sum_error = cells / volume - 1.0;
+  return sum;
+}
+
+VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std::string& out,
+                                PowerCellMethod method) {
+  if (frame != 0)
+    throw std::runtime_error(fmt::format("{}: --frame {}: a sphere text file holds one frame (0)", input, frame));
+  const Snapshot s = read_sphere_text(input);
+  return write_power_cells_csv(s, compute_power_cells(s, method), out);
+}
+
+}  // namespace mm::coarse

@@ -1,0 +1,101 @@
+// `micromacro voronoi`: the real program on a real file, and its refusals.
+#include <gtest/gtest.h>
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "coarse/voronoi/power_cells.hpp"
+#include "coarse/voronoi/sphere_text_reader.hpp"
+
+namespace mm::coarse {
+namespace {
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("mm_voronoi_cli_{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+int run(const std::string& args, const std::filesystem::path& log) {
+  return std::system(fmt::format("'{}' voronoi {} > '{}' 2>&1", MM_BINARY, args, log.string()).c_str());
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(VoronoiCommand, WritesOneRowPerParticleMatchingTheLibrary) {
+  const std::string input = MM_TEST_DATA "/voronoi/dense300.txt";
+  const auto out = scratch("cells.csv"), log = scratch("log.txt");
+  ASSERT_EQ(run(fmt::format("'{}' --out '{}'", input, out.string()), log), 0) << slurp(log);
+  EXPECT_NE(slurp(log).find("global volume fraction"), std::string::npos) << slurp(log);
+  const Snapshot s = read_sphere_text(input);
+  const PowerCells c = compute_power_cells(s);
+  std::ifstream f(out);
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours");
+  std::size_t rows = 0;
+  double volume = 0.0;
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::int64_t id;
+    double r, v, nu, nuc;
+    int nb;
+    char comma;
+    ASSERT_TRUE(in >> id >> comma >> r >> comma >> v >> comma >> nu >> comma >> nuc >> comma >> nb) << line;
+    EXPECT_EQ(id, s.particles.id[rows]);
+    EXPECT_EQ(v, c.cell_volume[rows]);
+    EXPECT_EQ(nu, c.local_volume_fraction[rows]);
+    EXPECT_EQ(nb, c.neighbour_count[rows]);
+    volume += v;
+    ++rows;
+  }
+  EXPECT_EQ(rows, s.particles.size());
+  EXPECT_NEAR(volume / s.box.volume(), 1.0, 1e-12);
+}
+
+TEST(VoronoiCommand, BadInputNamesFileAndLine) {
+  const auto input = scratch("bad.txt"), out = scratch("bad.csv"), log = scratch("bad.log");
+  std::ofstream(input) << "# box 0 10 0 10 0 10\n1 2 3 0.5\n4 5 six 0.5\n";
+  EXPECT_NE(run(fmt::format("'{}' --out '{}'", input.string(), out.string()), log), 0);
+  EXPECT_NE(slurp(log).find(input.string() + ":3:"), std::string::npos) << slurp(log);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::ofstream(input) << "1 2 3 0.5\n";
+  EXPECT_NE(run(fmt::format("'{}' --out '{}'", input.string(), out.string()), log), 0);
+  EXPECT_NE(slurp(log).find(":1: expected `# box"), std::string::npos) << slurp(log);
+  std::ofstream(input) << "# box 0 10 0 10 0 10\n1 2 3 0.5\n";
+  EXPECT_NE(run(fmt::format("'{}' --out '{}' --frame 3", input.string(), out.string()), log), 0);
+  EXPECT_NE(slurp(log).find("--frame 3"), std::string::npos) << slurp(log);
+  EXPECT_NE(run(fmt::format("'{}' --out '{}' --method simplex", input.string(), out.string()), log), 0);
+}
+
+TEST(SphereTextReader, ReadsBothLayouts) {
+  const auto input = scratch("four.txt");
+  std::ofstream(input) << "# box -1 9 0 10 0 12\n# comment\n1 2 3 0.5\n\n4 5 6 0.25\r\n";
+  const Snapshot s = read_sphere_text(input.string());
+  ASSERT_EQ(s.particles.size(), 2u);
+  EXPECT_EQ(s.particles.id[1], 1);
+  EXPECT_EQ(s.box.lo.x(), -1.0);
+  EXPECT_EQ(s.box.hi.z(), 12.0);
+  EXPECT_EQ(s.particles.radius[1], 0.25);
+  std::ofstream(input) << "# box 0 10 0 10 0 10\n17 1 2 3 0.5\n18 4 5 6 0.25 \n";
+  const Snapshot t = read_sphere_text(input.string());
+  EXPECT_EQ(t.particles.id[0], 17);
+  EXPECT_EQ(t.particles.position[1].z(), 6.0);
+  std::ofstream(input) << "# box 0 10 0 10 0 10\n17 1 2 3 0.5\n4 5 6 0.25\n";
+  EXPECT_THROW(read_sphere_text(input.string()), std::runtime_error);
+  std::ofstream(input) << "# box 0 10 0 10 0 10\n1 2 3 -0.5\n";
+  EXPECT_THROW(read_sphere_text(input.string()), std::runtime_error);
+  std::ofstream(input) << "# box 0 10 5 5 0 10\n1 2 3 0.5\n";
+  EXPECT_THROW(read_sphere_text(input.string()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace mm::coarse
