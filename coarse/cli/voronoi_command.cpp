@@ -36,12 +36,13 @@ void add_voronoi_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "voronoi", "Power (radical Voronoi) cells of a periodic sphere packing: per-particle CSV");
   sub->add_option("input", opts->input,
-                  "Sphere text file: `# box xmin xmax ymin ymax zmin zmax`, then `[id] x y z r` lines")
+                  "trajectory.h5 (H5MD), or a sphere text file: `# box xmin xmax ymin ymax zmin zmax`, "
+                  "then `[id] x y z r` lines")
       ->required()->check(CLI::ExistingFile);
   sub->add_option("--out", opts->out,
                   "Output CSV: id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours")
       ->required();
-  sub->add_option("--frame", opts->frame, "Frame of a trajectory (0 for a text file)");
+  sub->add_option("--frame", opts->frame, "Frame of the trajectory, from 0 (default 0; a text file has only 0)");
   const std::map<std::string, PowerCellMethod> methods{{"auto", PowerCellMethod::automatic},
                                                        {"periodic", PowerCellMethod::periodic},
                                                        {"images", PowerCellMethod::images}};

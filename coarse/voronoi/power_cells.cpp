@@ -90,6 +90,7 @@ PowerCells compute_power_cells(const Snapshot& snapshot, PowerCellMethod method)
     power::triangulate_with_images(pts, sums);
     out.method = "images";
   }
+  sums.finish();
 
   out.cell_volume.assign(n, 0.0);
   out.local_volume_fraction.assign(n, std::numeric_limits<double>::quiet_NaN());

@@ -28,8 +28,8 @@ bool caps_intersect(double r, const RadicalPlane& a, const RadicalPlane& b) {
 }
 
 CellSums::CellSums(const std::vector<double>& r)
-    : radius(r), volume(r.size(), 0.0), faces(r.size(), 0), caps(r.size(), 0.0),
-      cap_planes(r.size()), reach2(r.size(), 0.0), present(r.size(), 0) {}
+    : radius(r), volume(r.size(), 0.0), incident(r.size(), 0), faces(r.size(), 0), caps(r.size(), 0.0),
+      cap_planes(r.size()), reach2(r.size(), 0.0), present(r.size(), 0), overlaps_(r.size()) {}
 
 namespace {
 
@@ -54,13 +54,24 @@ Vec3 triangle_power_centre(const Vec3& a, double wa, const Vec3& b, double wb, c
 // The six edges (i, j) of a positively oriented tetrahedron with the other two vertices ordered
 // so that (i, j, in, out) is an even permutation: turning about i->j counter-clockwise, the
 // tetrahedron lies between its face (i, j, in) and its face (i, j, out).
+// The same edge is seen from every tetrahedron around it, in frames that may differ by a period:
+// keep one entry per (particle, image), images being told apart by their separation vector.
+template <class Overlap>
+void note_overlap(std::vector<Overlap>& list, int particle, const Vec3& d) {
+  for (const Overlap& o : list)
+    if (o.particle == particle && (o.d - d).squaredNorm() <= 1e-18 * d.squaredNorm()) return;
+  list.push_back({particle, d});
+}
+
 constexpr int kEdges[6][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2},
                               {1, 2, 0, 3}, {1, 3, 2, 0}, {2, 3, 0, 1}};
 
 }  // namespace
 
 void CellSums::add_tetrahedron(const std::array<Vec3, 4>& p, const std::array<double, 4>& w,
-                               const std::array<int, 4>& owner) {
+                               const std::array<int, 4>& particle, const std::array<bool, 4>& owned) {
+  std::array<int, 4> owner;
+  for (int k = 0; k < 4; ++k) owner[k] = owned[k] ? particle[k] : -1;
   // Work relative to p[0]: the formulas subtract nearby points.
   const std::array<Vec3, 4> q{Vec3::Zero(), p[1] - p[0], p[2] - p[0], p[3] - p[0]};
   const Vec3 centre = tetrahedron_power_centre(q, w);
@@ -73,6 +84,7 @@ void CellSums::add_tetrahedron(const std::array<Vec3, 4>& p, const std::array<do
     if (owner[k] >= 0) {
       reach2[owner[k]] = std::max(reach2[owner[k]], (centre - q[k]).squaredNorm());
       present[owner[k]] = 1;
+      ++incident[owner[k]];
     }
   // The face of the cells of i and j dual to edge (i, j) is the polygon of the power centres of
   // the tetrahedra around the edge; this tetrahedron adds the two triangles (M, F_in, centre) and
@@ -88,20 +100,28 @@ void CellSums::add_tetrahedron(const std::array<Vec3, 4>& p, const std::array<do
     const Vec3 m = q[i] + t * n;
     // F_in is the face (i, j, in), opposite vertex `out`.
     const double area = 0.5 * (face_centre[out] - face_centre[in]).cross(centre - m).dot(n);
-    if (owner[i] >= 0) volume[owner[i]] += t * area / 3.0;
-    if (owner[j] >= 0) volume[owner[j]] += (length - t) * area / 3.0;
+    if (owner[i] >= 0) {
+      volume[owner[i]] += t * area / 3.0;
+      if (t < std::sqrt(w[i])) note_overlap(overlaps_[owner[i]], particle[j], d);
+    }
+    if (owner[j] >= 0) {
+      volume[owner[j]] += (length - t) * area / 3.0;
+      if (length - t < std::sqrt(w[j])) note_overlap(overlaps_[owner[j]], particle[i], -d);
+    }
   }
 }
 
-void CellSums::add_face(int owner, const Vec3& xi, const Vec3& xj, double rj) {
-  const double ri = radius[owner];
-  const Vec3 d = xj - xi;
-  const double length = d.norm();
-  const double t = radical_distance(length, ri * ri, rj * rj);
-  ++faces[owner];
-  if (t < ri) {  // the spheres overlap: the radical plane cuts a cap off ball i
-    caps[owner] += cap_volume(ri, t);
-    cap_planes[owner].push_back({d / length, t});
+void CellSums::finish() {
+  for (std::size_t i = 0; i < radius.size(); ++i) {
+    faces[i] = present[i] ? 2 + incident[i] / 2 : 0;
+    const double ri = radius[i];
+    for (const Overlap& o : overlaps_[i]) {
+      const double length = o.d.norm();
+      const double rj = radius[o.particle];
+      const double t = radical_distance(length, ri * ri, rj * rj);
+      caps[i] += cap_volume(ri, t);
+      cap_planes[i].push_back({o.d / length, t});
+    }
   }
 }
 

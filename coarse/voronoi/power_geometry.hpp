@@ -26,25 +26,34 @@ double cap_volume(double r, double t);
 // interior points, i.e. the "ball minus caps" formula double-counts.
 bool caps_intersect(double r, const RadicalPlane& a, const RadicalPlane& b);
 
-// Per-particle sums filled by the triangulation code. The cell volume comes from the tetrahedra,
-// the faces and caps from the edges.
+// Per-particle sums filled by the triangulation code, one tetrahedron at a time (no edge pass:
+// CGAL's edge iterator costs three times the tetrahedra loop).
 struct CellSums {
   explicit CellSums(const std::vector<double>& radius);
 
   // A positively oriented tetrahedron of the regular triangulation, all four points in one
-  // unwrapped frame. Its share of the power cell of vertex k goes to particle owner[k] (-1: none).
+  // unwrapped frame; particle[k] is the particle of vertex k. Its share of the power cell of
+  // vertex k is added to particle[k] if owned[k] (one copy of each particle is owned).
   void add_tetrahedron(const std::array<Vec3, 4>& p, const std::array<double, 4>& w,
-                       const std::array<int, 4>& owner);
-  // One triangulation edge seen from particle `owner` at xi: a face of its cell.
-  void add_face(int owner, const Vec3& xi, const Vec3& xj, double rj);
+                       const std::array<int, 4>& particle, const std::array<bool, 4>& owned);
+  // Turns the counts into faces and caps; call once, after the last tetrahedron.
+  void finish();
 
   std::vector<double> radius;
   std::vector<double> volume;
-  std::vector<int> faces;
+  std::vector<int> incident;                             // tetrahedra around the vertex
+  std::vector<int> faces;                                // = 2 + incident / 2 (Euler, link = sphere)
   std::vector<double> caps;                              // summed cap volumes
   std::vector<std::vector<RadicalPlane>> cap_planes;     // planes that cut the ball
   std::vector<double> reach2;                            // max |power vertex - x_i|^2
   std::vector<char> present;                             // has a vertex (not hidden)
+
+ private:
+  struct Overlap {
+    int particle;
+    Vec3 d;  // x_j - x_i, the image that overlaps
+  };
+  std::vector<std::vector<Overlap>> overlaps_;  // each overlapping neighbour image once
 };
 
 }  // namespace mm::coarse::power

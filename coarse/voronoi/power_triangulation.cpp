@@ -1,5 +1,5 @@
 // The only translation unit of micromacro that includes CGAL (it is slow to compile): builds the
-// regular triangulation and hands its tetrahedra and edges to CellSums (power_geometry.cpp).
+// regular triangulation and hands its tetrahedra to CellSums (power_geometry.cpp).
 #include "coarse/voronoi/power_triangulation.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -100,33 +100,21 @@ std::string triangulate_periodic(const PeriodicPoints& pts, CellSums& sums, bool
   // In the 27-sheeted covering the triangulation is of the 3L-torus holding 27 copies of every
   // point: the same periodic point set, hence the same cells. Only the original copies collect.
   // Every vertex, virtual copies included, was given its particle by insert_periodic.
-  auto particle_of = [](p3::Triangulation::Vertex_handle v) { return v->info(); };
-  auto owner_of = [&](p3::Triangulation::Vertex_handle v) {
-    return (one_cover || !tr.is_virtual(v)) ? v->info() : -1;
-  };
-  auto position = [&](p3::Triangulation::Cell_handle c, int k) {
-    const auto off = tr.get_offset(c, k);
-    const auto& p = c->vertex(k)->point().point();
-    return Vec3(p.x() + L * off.x(), p.y() + L * off.y(), p.z() + L * off.z());
-  };
   for (auto c = tr.cells_begin(); c != tr.cells_end(); ++c) {
     std::array<Vec3, 4> p;
     std::array<double, 4> w;
-    std::array<int, 4> owner;
+    std::array<int, 4> particle;
+    std::array<bool, 4> owned;
     for (int k = 0; k < 4; ++k) {
-      p[k] = position(c, k);
-      const double r = pts.radius[particle_of(c->vertex(k))];
-      w[k] = r * r;
-      owner[k] = owner_of(c->vertex(k));
+      const auto v = c->vertex(k);
+      const auto off = tr.get_offset(c, k);
+      const auto& x = v->point().point();
+      p[k] = Vec3(x.x() + L * off.x(), x.y() + L * off.y(), x.z() + L * off.z());
+      particle[k] = v->info();  // every vertex, virtual copies included, was given its particle
+      w[k] = pts.radius[particle[k]] * pts.radius[particle[k]];
+      owned[k] = one_cover || !tr.is_virtual(v);
     }
-    sums.add_tetrahedron(p, w, owner);
-  }
-  for (auto e = tr.edges_begin(); e != tr.edges_end(); ++e) {
-    const auto c = e->first;
-    const auto vi = c->vertex(e->second), vj = c->vertex(e->third);
-    const Vec3 xi = position(c, e->second), xj = position(c, e->third);
-    if (const int oi = owner_of(vi); oi >= 0) sums.add_face(oi, xi, xj, pts.radius[particle_of(vj)]);
-    if (const int oj = owner_of(vj); oj >= 0) sums.add_face(oj, xj, xi, pts.radius[particle_of(vi)]);
+    sums.add_tetrahedron(p, w, particle, owned);
   }
   return one_cover ? "1-sheeted" : "27-sheeted";
 }
@@ -168,32 +156,25 @@ bool triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& 
   tr.insert(points.begin(), points.end());
   if (tr.dimension() < 3) return false;
   std::vector<char> incomplete(n, 0);
-  auto owner_of = [&](r3::Triangulation::Vertex_handle v) {
-    const Image& im = images[v->info()];
-    return im.original ? im.particle : -1;
-  };
   for (auto c = tr.all_cells_begin(); c != tr.all_cells_end(); ++c) {
     if (tr.is_infinite(c)) {
       for (int k = 0; k < 4; ++k)
         if (!tr.is_infinite(c->vertex(k)))
-          if (const int o = owner_of(c->vertex(k)); o >= 0) incomplete[o] = 1;
+          if (const Image& im = images[c->vertex(k)->info()]; im.original) incomplete[im.particle] = 1;
       continue;
     }
     std::array<Vec3, 4> p;
     std::array<double, 4> w;
-    std::array<int, 4> owner;
+    std::array<int, 4> particle;
+    std::array<bool, 4> owned;
     for (int k = 0; k < 4; ++k) {
+      const Image& im = images[c->vertex(k)->info()];
       p[k] = to_vec(c->vertex(k)->point().point());
       w[k] = c->vertex(k)->point().weight();
-      owner[k] = owner_of(c->vertex(k));
+      particle[k] = im.particle;
+      owned[k] = im.original;
     }
-    sums.add_tetrahedron(p, w, owner);
-  }
-  for (auto e = tr.finite_edges_begin(); e != tr.finite_edges_end(); ++e) {
-    const auto vi = e->first->vertex(e->second), vj = e->first->vertex(e->third);
-    const Vec3 xi = to_vec(vi->point().point()), xj = to_vec(vj->point().point());
-    if (const int oi = owner_of(vi); oi >= 0) sums.add_face(oi, xi, xj, pts.radius[images[vj->info()].particle]);
-    if (const int oj = owner_of(vj); oj >= 0) sums.add_face(oj, xj, xi, pts.radius[images[vi->info()].particle]);
+    sums.add_tetrahedron(p, w, particle, owned);
   }
   // A point y of cell i lies within R_i of x_i, so pi_i(y) <= R_i^2 - r_i^2, while an image
   // left out lies beyond `layer` from x_i: pi_j(y) > (layer - R_i)^2 - rmax^2. No such j can cut

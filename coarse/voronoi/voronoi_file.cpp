@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "coarse/io/h5md_reader.hpp"
 #include "coarse/voronoi/sphere_text_reader.hpp"
 
 namespace mm::coarse {
@@ -47,9 +48,20 @@ VoronoiFileSummary write_power_cells_csv(const Snapshot& s, const PowerCells& c,
 
 VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std::string& out,
                                 PowerCellMethod method) {
-  if (frame != 0)
-    throw std::runtime_error(fmt::format("{}: --frame {}: a sphere text file holds one frame (0)", input, frame));
-  const Snapshot s = read_sphere_text(input);
+  Snapshot s;
+  if (is_h5md_file(input)) {
+    const H5mdReader reader(input);
+    const std::size_t frames = reader.frame_count();
+    if (frame < 0 || static_cast<std::size_t>(frame) >= frames)
+      throw std::runtime_error(fmt::format("{}: --frame {}: the trajectory has frames 0..{}", input, frame,
+                                           static_cast<long>(frames) - 1));
+    s = reader.read_frame(static_cast<std::size_t>(frame));
+    if (s.source.empty()) s.source = fmt::format("{} frame {}", input, frame);
+  } else {
+    if (frame != 0)
+      throw std::runtime_error(fmt::format("{}: --frame {}: a sphere text file holds one frame (0)", input, frame));
+    s = read_sphere_text(input);
+  }
   return write_power_cells_csv(s, compute_power_cells(s, method), out);
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "coarse/io/h5md_writer.hpp"
 #include "coarse/voronoi/power_cells.hpp"
 #include "coarse/voronoi/sphere_text_reader.hpp"
 
@@ -59,6 +60,36 @@ TEST(VoronoiCommand, WritesOneRowPerParticleMatchingTheLibrary) {
   }
   EXPECT_EQ(rows, s.particles.size());
   EXPECT_NEAR(volume / s.box.volume(), 1.0, 1e-12);
+}
+
+// Reads one frame of our H5MD trajectory (written by the real writer): frame 1 is frame 0 with
+// every particle shifted, wrapped by the box, so only the per-particle values can tell them apart.
+TEST(VoronoiCommand, ReadsTheRequestedFrameOfAnH5mdTrajectory) {
+  Snapshot s = read_sphere_text(MM_TEST_DATA "/voronoi/dense300.txt");
+  s.particles.mass.assign(s.particles.size(), 1.0);
+  const auto h5 = scratch("trajectory.h5"), out = scratch("h5.csv"), log = scratch("h5.log");
+  std::filesystem::remove(h5);
+  Snapshot moved = s;
+  moved.step = 100;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    moved.particles.position[i] = s.box.lo + (s.particles.position[i] - s.box.lo + Vec3(0.3 * (i % 7), 0.0, 0.1)).cwiseMax(0.0);
+  {
+    H5mdWriter w(h5.string());
+    w.append(s);
+    w.append(moved);
+    w.close();
+  }
+  ASSERT_EQ(run(fmt::format("'{}' --frame 1 --out '{}'", h5.string(), out.string()), log), 0) << slurp(log);
+  const PowerCells c = compute_power_cells(moved);
+  std::ifstream f(out);
+  std::string line;
+  std::getline(f, line);
+  for (std::size_t i = 0; std::getline(f, line); ++i) {
+    const std::string volume = line.substr(line.find(',', line.find(',') + 1) + 1);
+    EXPECT_DOUBLE_EQ(std::stod(volume), c.cell_volume[i]) << line;
+  }
+  EXPECT_NE(run(fmt::format("'{}' --frame 2 --out '{}'", h5.string(), out.string()), log), 0);
+  EXPECT_NE(slurp(log).find("frames 0..1"), std::string::npos) << slurp(log);
 }
 
 TEST(VoronoiCommand, BadInputNamesFileAndLine) {
