@@ -70,6 +70,7 @@ constexpr int kEdges[6][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2},
 
 void CellSums::add_tetrahedron(const std::array<Vec3, 4>& p, const std::array<double, 4>& w,
                                const std::array<int, 4>& particle, const std::array<bool, 4>& owned) {
+  if (!owned[0] && !owned[1] && !owned[2] && !owned[3]) return;  // images-only tetrahedron
   std::array<int, 4> owner;
   for (int k = 0; k < 4; ++k) owner[k] = owned[k] ? particle[k] : -1;
   // Work relative to p[0]: the formulas subtract nearby points.

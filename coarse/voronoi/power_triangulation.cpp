@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -36,7 +37,8 @@ using Triangulation = CGAL::Periodic_3_regular_triangulation_3<Gt, Tds>;
 
 namespace r3 {
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
-using Cb = CGAL::Regular_triangulation_cell_base_3<K>;
+// Hidden points need not be kept: a particle without a vertex is hidden, that is all we ask.
+using Cb = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
 using Triangulation = CGAL::Regular_triangulation_3<K, Tds>;
 }  // namespace r3
@@ -126,11 +128,12 @@ struct Image {
   bool original;
 };
 
-// One attempt with images within `layer` of the box. Returns false if some cell may be
-// incomplete (touches the hull, or could be cut by an image left out).
-bool triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& sums) {
+// One attempt with images within `layer` of the box. Returns 0 when every cell is complete, else
+// the layer that would suffice for the cells seen (infinity when some touch the hull).
+double triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& sums) {
   const std::size_t n = pts.position.size();
   const Vec3 L = pts.length;
+  constexpr double kUnknown = std::numeric_limits<double>::infinity();
   std::array<int, 3> reach;
   for (int a = 0; a < 3; ++a) reach[a] = static_cast<int>(std::ceil(layer / L[a]));
   std::vector<std::pair<K::Weighted_point_3, int>> points;
@@ -154,7 +157,7 @@ bool triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& 
         }
   r3::Triangulation tr;
   tr.insert(points.begin(), points.end());
-  if (tr.dimension() < 3) return false;
+  if (tr.dimension() < 3) return kUnknown;
   std::vector<char> incomplete(n, 0);
   for (auto c = tr.all_cells_begin(); c != tr.all_cells_end(); ++c) {
     if (tr.is_infinite(c)) {
@@ -180,13 +183,18 @@ bool triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums& 
   // left out lies beyond `layer` from x_i: pi_j(y) > (layer - R_i)^2 - rmax^2. No such j can cut
   // the cell when (layer - R_i)^2 - rmax^2 >= R_i^2 - r_i^2.
   const double rmax = *std::max_element(pts.radius.begin(), pts.radius.end());
+  double needed = 0.0;
+  bool complete = true;
   for (std::size_t i = 0; i < n; ++i) {
-    if (incomplete[i]) return false;
+    if (incomplete[i]) return kUnknown;
     if (!sums.present[i]) continue;  // hidden among a subset: hidden among all
     const double R = std::sqrt(sums.reach2[i]), ri = pts.radius[i];
-    if (layer < R || (layer - R) * (layer - R) - rmax * rmax < R * R - ri * ri) return false;
+    // The smallest layer passing the test for this cell as computed (a superset of the true one).
+    const double enough_i = R + std::sqrt(std::max(0.0, R * R + rmax * rmax - ri * ri));
+    needed = std::max(needed, enough_i);
+    if (layer < enough_i) complete = false;
   }
-  return true;
+  return complete ? 0.0 : needed;
 }
 
 }  // namespace
@@ -200,16 +208,19 @@ void triangulate_with_images(const PeriodicPoints& pts, CellSums& sums) {
   const double half_diagonal = 0.5 * L.norm();
   const double enough = half_diagonal + std::sqrt(half_diagonal * half_diagonal + rmax * rmax);
   const double spacing = std::cbrt(L.x() * L.y() * L.z() / static_cast<double>(n));
-  double layer = std::min(enough, 3.0 * spacing + 2.0 * rmax);
+  // A dense packing needs about R + sqrt(R^2 + rmax^2) with R ~ one spacing; a retry costs a
+  // whole triangulation, so start a little above.
+  double layer = std::min(enough, 1.5 * spacing + 2.0 * rmax);
   for (;;) {
     CellSums attempt(sums.radius);
-    if (triangulate_images_once(pts, layer, attempt)) {
+    const double needed = triangulate_images_once(pts, layer, attempt);
+    if (needed == 0.0) {
       sums = std::move(attempt);
       return;
     }
     if (layer >= enough)
       throw std::logic_error("power cells: images up to the provable layer did not close every cell");
-    layer = std::min(enough, 2.0 * layer);
+    layer = std::min(enough, std::isfinite(needed) ? std::max(1.05 * needed, 1.25 * layer) : 2.0 * layer);
   }
 }
 
