@@ -8,7 +8,10 @@
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
 
 #include <fmt/format.h>
 
@@ -25,9 +28,14 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 namespace p3 {
+// Vertex info with a defined default: CGAL creates vertices (reinserting hidden points) that
+// we never see being created. -1 marks a dummy point, -2 a vertex not yet identified.
+struct Particle {
+  int index = -2;
+};
 using Gt = CGAL::Periodic_3_regular_triangulation_traits_3<K>;
 using VbDS = CGAL::Periodic_3_triangulation_ds_vertex_base_3<>;
-using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, Gt,
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<Particle, Gt,
                                                        CGAL::Regular_triangulation_vertex_base_3<Gt, VbDS>>;
 using CbDS = CGAL::Periodic_3_triangulation_ds_cell_base_3<>;
 using Cb = CGAL::Regular_triangulation_cell_base_3<Gt, CbDS>;
@@ -53,6 +61,55 @@ struct CoordinateHash {
   }
 };
 
+// CGAL's is_large_point_set strategy, with one scan of the hidden points instead of CGAL 5.5's
+// scan of every cell for each of the 288 dummies (a third of the time for 5000 spheres): dummy
+// points that form a 1-sheeted covering, the spatially sorted particles, then the dummies out.
+void insert_after_dummies(const std::vector<p3::Gt::Weighted_point_3>& points, p3::Triangulation& tr) {
+  using Vertex_handle = p3::Triangulation::Vertex_handle;
+  std::unordered_map<std::array<double, 3>, int, CoordinateHash> dummy;
+  for (Vertex_handle v : tr.insert_dummy_points()) {
+    v->info().index = -1;
+    const auto& p = v->point().point();
+    dummy.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, 0);
+  }
+  auto is_dummy = [&](const p3::Gt::Weighted_point_3& w) {
+    return w.weight() == 0 && dummy.count({w.x(), w.y(), w.z()}) > 0;
+  };
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<K::Point_3> bare(points.size());
+  for (std::size_t i = 0; i < bare.size(); ++i) bare[i] = points[i].point();
+  using Map = CGAL::Pointer_property_map<K::Point_3>::type;
+  CGAL::spatial_sort(order.begin(), order.end(), CGAL::Spatial_sort_traits_adapter_3<K, Map>(CGAL::make_property_map(bare)));
+  p3::Triangulation::Cell_handle hint;
+  for (std::size_t i : order) {
+    const Vertex_handle v = tr.insert(points[i], hint);
+    if (v != Vertex_handle()) {
+      v->info().index = 0;  // a particle; which one is set from the coordinates afterwards
+      hint = v->cell();
+    }
+  }
+  auto purge_hidden_dummies = [&] {
+    for (auto c = tr.cells_begin(); c != tr.cells_end(); ++c)
+      for (auto it = c->hidden_points_begin(); it != c->hidden_points_end();) {
+        const auto next = std::next(it);
+        if (is_dummy(*it)) c->unhide_point(it);
+        it = next;
+      }
+  };
+  purge_hidden_dummies();
+  // Removing a dummy reinserts the points it hid and may hide another dummy: look afresh each time.
+  for (;;) {
+    Vertex_handle left;
+    for (auto v = tr.vertices_begin(); v != tr.vertices_end() && left == Vertex_handle(); ++v)
+      if (v->info().index == -1) left = v;
+    if (left == Vertex_handle()) break;
+    tr.remove(left);
+    if (!tr.is_1_cover()) break;  // the caller sees the leftover dummies and falls back
+  }
+  purge_hidden_dummies();
+}
+
 // CGAL's range insert. With is_large_point_set it starts from 288 dummy points that already form
 // a 1-sheeted covering (no 27-fold work) and removes them at the end; when the final point set
 // cannot be 1-sheeted, CGAL 5.5 may leave a dummy behind, so that case is reported (false) and
@@ -69,12 +126,15 @@ bool insert_periodic(const PeriodicPoints& pts, bool large_point_set, p3::Triang
     if (!fresh)
       throw std::runtime_error(fmt::format("particles {} and {} have the same centre", it->second, i));
   }
-  tr.insert(points.begin(), points.end(), large_point_set);
+  if (large_point_set)
+    insert_after_dummies(points, tr);
+  else
+    tr.insert(points.begin(), points.end(), false);
   for (auto v = tr.vertices_begin(); v != tr.vertices_end(); ++v) {
     const auto& p = tr.get_original_vertex(v)->point().point();
     const auto it = index.find({p.x(), p.y(), p.z()});
     if (it == index.end()) return false;  // a dummy point survived
-    v->info() = it->second;
+    v->info().index = it->second;
   }
   return true;
 }
@@ -112,7 +172,7 @@ std::string triangulate_periodic(const PeriodicPoints& pts, CellSums& sums, bool
       const auto off = tr.get_offset(c, k);
       const auto& x = v->point().point();
       p[k] = Vec3(x.x() + L * off.x(), x.y() + L * off.y(), x.z() + L * off.z());
-      particle[k] = v->info();  // every vertex, virtual copies included, was given its particle
+      particle[k] = v->info().index;  // every vertex, virtual copies included, was given its particle
       w[k] = pts.radius[particle[k]] * pts.radius[particle[k]];
       owned[k] = one_cover || !tr.is_virtual(v);
     }
