@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -54,6 +55,18 @@ power::PeriodicPoints periodic_points(const Snapshot& s) {
       out.position[i][a] = x;
     }
   }
+  // Bit-identical centres make the vertex -> particle map ambiguous (and are no packing).
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto key = [&](std::size_t i) {
+    const Vec3& x = out.position[i];
+    return std::array<double, 3>{x.x(), x.y(), x.z()};
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t k = 1; k < n; ++k)
+    if (key(order[k]) == key(order[k - 1]))
+      throw std::runtime_error(fmt::format("{}: particles {} and {} have the same centre", where(s),
+                                           std::min(order[k], order[k - 1]), std::max(order[k], order[k - 1])));
   return out;
 }
 

@@ -178,6 +178,14 @@ TEST(PowerCells, RefusesWhatItCannotTessellate) {
   Snapshot missing = s;
   missing.particles.radius.pop_back();
   EXPECT_THROW(compute_power_cells(missing), std::runtime_error);
+  Snapshot twin = s;
+  twin.particles.position[7] = twin.particles.position[3];
+  try {
+    compute_power_cells(twin);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("particles 3 and 7 have the same centre"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
