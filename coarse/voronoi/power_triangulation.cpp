@@ -110,10 +110,10 @@ void insert_after_dummies(const std::vector<p3::Gt::Weighted_point_3>& points, p
   purge_hidden_dummies();
 }
 
-// CGAL's range insert. With is_large_point_set it starts from 288 dummy points that already form
-// a 1-sheeted covering (no 27-fold work) and removes them at the end; when the final point set
-// cannot be 1-sheeted, CGAL 5.5 may leave a dummy behind, so that case is reported (false) and
-// the caller falls back. Vertices get their particle back through their exact coordinates.
+// Inserts the particles, with the dummy-point start (large_point_set) or CGAL's range insert
+// without it, then gives every vertex (virtual copies included) its particle through its exact
+// coordinates. False if a vertex is no particle: a dummy survived because the set cannot be
+// 1-sheeted (CGAL's own range insert does the same on 400 random spheres); the caller falls back.
 bool insert_periodic(const PeriodicPoints& pts, bool large_point_set, p3::Triangulation& tr) {
   const std::size_t n = pts.position.size();
   std::vector<p3::Gt::Weighted_point_3> points(n);
