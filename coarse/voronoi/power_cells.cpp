@@ -46,6 +46,9 @@ power::PeriodicPoints periodic_points(const Snapshot& s) {
     const double r = p.radius[i];
     if (!(r >= 0.0) || !std::isfinite(r))
       throw std::runtime_error(fmt::format("{}: particle {} has radius {}", where(s), i, r));
+    if (!(r < L.minCoeff()))
+      throw std::runtime_error(fmt::format(
+          "{}: particle {} has radius {}, not below the shortest box length {}", where(s), i, r, L.minCoeff()));
     if (!p.position[i].allFinite())
       throw std::runtime_error(fmt::format("{}: particle {} has a non-finite position", where(s), i));
     for (int a = 0; a < 3; ++a) {

@@ -195,7 +195,17 @@ double triangulate_images_once(const PeriodicPoints& pts, double layer, CellSums
   const Vec3 L = pts.length;
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
   std::array<int, 3> reach;
-  for (int a = 0; a < 3; ++a) reach[a] = static_cast<int>(std::ceil(layer / L[a]));
+  double candidates = 1.0;  // image offsets looped over per particle
+  for (int a = 0; a < 3; ++a) {
+    const double r = std::ceil(layer / L[a]);
+    candidates *= 2.0 * r + 1.0;
+    reach[a] = static_cast<int>(std::min(r, 1e6));
+  }
+  // Bounded work on any input (a long thin box with few particles is the worst honest case).
+  if (candidates > 4096.0)
+    throw std::runtime_error(fmt::format(
+        "power cells: the box {} x {} x {} would need images up to {} box lengths away; "
+        "refusing (too few particles for so elongated a box)", L.x(), L.y(), L.z(), layer / L.minCoeff()));
   std::vector<std::pair<K::Weighted_point_3, int>> points;
   std::vector<Image> images;
   points.reserve(n);

@@ -178,6 +178,14 @@ TEST(PowerCells, RefusesWhatItCannotTessellate) {
   Snapshot missing = s;
   missing.particles.radius.pop_back();
   EXPECT_THROW(compute_power_cells(missing), std::runtime_error);
+  Snapshot giant = s;
+  giant.particles.radius[2] = 1e10;  // would need images to 1e10 box lengths
+  EXPECT_THROW(compute_power_cells(giant), std::runtime_error);
+  Snapshot needle = cube_snapshot(1.0);
+  needle.box.hi.x() = 1e6;
+  add_particle(needle, Vec3(5.0, 0.5, 0.5), 0.1);
+  add_particle(needle, Vec3(9e5, 0.5, 0.5), 0.1);
+  EXPECT_THROW(compute_power_cells(needle), std::runtime_error) << "bounded work, clear refusal";
   Snapshot twin = s;
   twin.particles.position[7] = twin.particles.position[3];
   try {
