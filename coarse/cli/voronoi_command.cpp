@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <map>
 #include <memory>
 
 #include "coarse/voronoi/voronoi_file.hpp"
@@ -14,11 +13,17 @@ namespace {
 struct VoronoiOptions {
   std::string input, out;
   long frame = 0;
-  PowerCellMethod method = PowerCellMethod::automatic;
+  std::string method = "auto";
 };
 
+PowerCellMethod method_named(const std::string& name) {
+  if (name == "periodic") return PowerCellMethod::periodic;
+  if (name == "images") return PowerCellMethod::images;
+  return PowerCellMethod::automatic;
+}
+
 void run_voronoi(const VoronoiOptions& o) {
-  const VoronoiFileSummary s = voronoi_file(o.input, o.frame, o.out, o.method);
+  const VoronoiFileSummary s = voronoi_file(o.input, o.frame, o.out, method_named(o.method));
   fmt::print("wrote {} ({} particles, {} hidden, method {})\n", o.out, s.particles, s.hidden, s.method);
   fmt::print("global volume fraction {:.10g} (sum of ball volumes / box volume)\n", s.volume_fraction);
   fmt::print("overlap-corrected volume fraction {:.10g} (union of balls / box volume)\n",
@@ -43,12 +48,10 @@ void add_voronoi_command(CLI::App& app) {
                   "Output CSV: id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours")
       ->required();
   sub->add_option("--frame", opts->frame, "Frame of the trajectory, from 0 (default 0; a text file has only 0)");
-  const std::map<std::string, PowerCellMethod> methods{{"auto", PowerCellMethod::automatic},
-                                                       {"periodic", PowerCellMethod::periodic},
-                                                       {"images", PowerCellMethod::images}};
   sub->add_option("--method", opts->method,
-                  "auto (CGAL periodic if 1-sheeted, else images) | periodic | images")
-      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
+                  "auto (CGAL periodic triangulation if it ends 1-sheeted, else images) | periodic | "
+                  "images (docs/voronoi.md)")
+      ->check(CLI::IsMember({"auto", "periodic", "images"}));
   sub->callback([opts] { run_voronoi(*opts); });
 }
 
