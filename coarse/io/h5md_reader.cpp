@@ -52,7 +52,7 @@ struct H5mdReader::Impl {
       if (d.empty() || product(d, 0) != elems)
         fail(p + " has " + std::to_string(product(d, 0)) + " elements, expected " +
              std::to_string(elems));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, p);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, p);
       h5::read_rows(ds.get(), mtype, 0, d[0], buf, path, p);
     } else if (t == H5O_TYPE_GROUP) {
       const std::string v = p + "/value";
@@ -62,7 +62,7 @@ struct H5mdReader::Impl {
         fail(v + " has " + std::to_string(d.size() < 2 ? 0 : product(d, 1)) +
              " elements per frame, expected " + std::to_string(elems));
       if (frame >= d[0]) fail(v + " has no frame " + std::to_string(frame));
-      h5::check_read_size(ds.get(), elems * elem_bytes, path, v);
+      h5::check_read_size(ds.get(), elems, elem_bytes, path, v);
       h5::read_rows(ds.get(), mtype, frame, 1, buf, path, v);
     } else {
       fail("missing " + p);
@@ -86,7 +86,7 @@ struct H5mdReader::Impl {
     if (first > d[0] || count > d[0] - first)
       fail(p + " has " + std::to_string(d[0]) + " rows but the frame needs rows " +
            std::to_string(first) + ".." + std::to_string(first + count) + " (corrupt contacts)");
-    h5::check_read_size(ds.get(), std::size_t(count) * row_elems * elem_bytes, path, p);
+    h5::check_read_size(ds.get(), count, row_elems * elem_bytes, path, p);
     h5::read_rows(ds.get(), mtype, first, count, buf, path, p);
   }
 
@@ -116,7 +116,7 @@ struct H5mdReader::Impl {
     }
     if (d.size() != 1) fail(p + " must be one-dimensional");
     if (first > d[0] || n > d[0] - first) fail(p + " has fewer rows than the frames read");
-    h5::check_read_size(ds.get(), std::size_t(n) * sizeof(T), path, p);
+    h5::check_read_size(ds.get(), n, sizeof(T), path, p);
     out.resize(n);
     h5::read_rows(ds.get(), mtype, first, n, out.data(), path, p);
     return out;
@@ -128,6 +128,11 @@ struct H5mdReader::Impl {
     return read_sampling<double>(p, H5T_NATIVE_DOUBLE, frame, 1).front();
   }
 
+  void check_frame(std::size_t frame) const {
+    if (frame >= frames)
+      throw std::runtime_error(path + ": frame " + std::to_string(frame) +
+                               " out of range (file has " + std::to_string(frames) + " frames)");
+  }
   void open();
   void count_frames();
   Contacts read_contacts(std::size_t frame) const;
@@ -158,9 +163,9 @@ void H5mdReader::Impl::open() {
     Hid ds = h5::open_dataset(f, v, path);
     const auto d = h5::dims_of(ds.get(), path, v);
     if (d.size() != 3 || d[2] != 3) fail(v + " must have shape [frames, N, 3]");
+    // The position of one frame must be backed by stored data before anything is sized by N.
+    h5::check_read_size(ds.get(), d[1], 3 * sizeof(double), path, v);
     n = std::size_t(d[1]);
-    // The position of one frame must be backed by stored data before anything is sized by n.
-    h5::check_read_size(ds.get(), n * 3 * sizeof(double), path, v);
   }
   ids.resize(n);
   if (h5::object_type(f, P + "/id") != H5O_TYPE_UNKNOWN) {
@@ -293,12 +298,17 @@ std::size_t H5mdReader::particle_count() const { return impl_->n; }
 bool H5mdReader::has_contacts() const { return impl_->contacts; }
 const std::string& H5mdReader::path() const { return impl_->path; }
 
-Snapshot H5mdReader::read_frame(std::size_t frame) const {
+Contacts H5mdReader::read_contacts(std::size_t frame) const {
   h5::QuietErrors quiet;
   const Impl& r = *impl_;
-  if (frame >= r.frames)
-    throw std::runtime_error(r.path + ": frame " + std::to_string(frame) + " out of range (file has " +
-                             std::to_string(r.frames) + " frames)");
+  r.check_frame(frame);
+  return r.contacts ? r.read_contacts(frame) : Contacts{};
+}
+
+Snapshot H5mdReader::read_frame(std::size_t frame, bool with_contacts) const {
+  h5::QuietErrors quiet;
+  const Impl& r = *impl_;
+  r.check_frame(frame);
   const std::string P = h5md::kParticles;
   Snapshot s;
   s.source = r.path + " frame " + std::to_string(frame);
@@ -324,7 +334,7 @@ Snapshot H5mdReader::read_frame(std::size_t frame) const {
     p.type.resize(r.n);
     r.read_element(P + "/species", frame, H5T_NATIVE_INT, r.n, sizeof(int), p.type.data());
   }
-  if (r.contacts) s.contacts = r.read_contacts(frame);
+  if (r.contacts && with_contacts) s.contacts = r.read_contacts(frame);
   return s;
 }
 
@@ -375,7 +385,7 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
   if (h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path))
     len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
   Series out;
-  h5::check_read_size(ds.get(), std::size_t(len) * sizeof(double), r.path, vp);
+  h5::check_read_size(ds.get(), len, sizeof(double), r.path, vp);
   out.value.resize(len);
   h5::read_rows(ds.get(), H5T_NATIVE_DOUBLE, 0, len, out.value.data(), r.path, vp);
   out.step = r.read_sampling<std::int64_t>(g + "/step", H5T_NATIVE_INT64, 0, len);
@@ -389,7 +399,9 @@ bool is_h5md_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) return false;
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return false;
+  // A file locked by a running writer cannot be looked into: call it ours, so that format
+  // detection hands it to H5mdReader, whose error names the lock.
+  if (f < 0) return h5::innermost_error().find("unable to lock file") != std::string::npos;
   Hid file(f, H5Fclose);
   return h5::object_type(f, "/h5md") == H5O_TYPE_GROUP;
 }

@@ -81,6 +81,8 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
     if (p.id != ids) frame_error(s, "particle ids or their order changed since the first frame");
     if (p.radius != radius) frame_error(s, "radius changed since the first frame (stored once)");
     if (p.mass != mass) frame_error(s, "mass changed since the first frame (stored once)");
+    if (!types.empty() && p.type != types)
+      frame_error(s, "type changed since the first frame (stored once as species)");
     if (has_velocity && !p.has_velocity()) frame_error(s, "velocity missing (the first frame had it)");
     if (has_angular_velocity && !p.has_angular_velocity())
       frame_error(s, "angular_velocity missing (the first frame had it)");
@@ -108,7 +110,19 @@ void H5mdWriter::Impl::validate(const Snapshot& s) const {
     };
     for (const auto& col : h5md::kVec3Columns) check_col(col.name, (c.*col.member).size());
     for (const auto& col : h5md::kScalarColumns) check_col(col.name, (c.*col.member).size());
+    // Every contact joins two distinct particles of the file (e.g. no wall contacts with id 0).
+    std::unordered_set<std::int64_t> first_ids;
+    if (!has_layout()) first_ids.insert(p.id.begin(), p.id.end());
+    const auto& known = has_layout() ? id_set : first_ids;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!known.count(c.id_i[k]) || !known.count(c.id_j[k]) || c.id_i[k] == c.id_j[k])
+        frame_error(s, "contact " + std::to_string(k) + " joins ids " + std::to_string(c.id_i[k]) +
+                           " and " + std::to_string(c.id_j[k]) +
+                           ", not two distinct particles of the file");
+    }
   }
+  if (!has_layout() && std::unordered_set<std::int64_t>(p.id.begin(), p.id.end()).size() != n)
+    frame_error(s, "particle ids are not unique");
 }
 
 void H5mdWriter::Impl::create_layout(const Snapshot& s) {
@@ -152,8 +166,10 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   if (!p.type.empty())
     h5::write_fixed(all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, p.type.data(), path);
   ids = p.id;
+  id_set.insert(ids.begin(), ids.end());
   radius = p.radius;
   mass = p.mass;
+  types = p.type;
 
   has_contacts = opt.write_contacts && s.contacts.has_value();
   if (has_contacts) {
