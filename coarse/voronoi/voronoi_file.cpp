@@ -55,7 +55,7 @@ VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std:
     if (frame < 0 || static_cast<std::size_t>(frame) >= frames)
       throw std::runtime_error(fmt::format("{}: --frame {}: the trajectory has frames 0..{}", input, frame,
                                            static_cast<long>(frames) - 1));
-    s = reader.read_frame(static_cast<std::size_t>(frame));
+    s = reader.read_frame(static_cast<std::size_t>(frame), /*with_contacts=*/false);  // not needed
     if (s.source.empty()) s.source = fmt::format("{} frame {}", input, frame);
   } else {
     if (frame != 0)
