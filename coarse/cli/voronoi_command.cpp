@@ -41,8 +41,8 @@ void add_voronoi_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "voronoi", "Power (radical Voronoi) cells of a periodic sphere packing: per-particle CSV");
   sub->add_option("input", opts->input,
-                  "trajectory.h5 (H5MD), or a sphere text file: `# box xmin xmax ymin ymax zmin zmax`, "
-                  "then `[id] x y z r` lines")
+                  "trajectory.h5 (H5MD), a LAMMPS/LIGGGHTS/MercuryDPM dump, or a sphere text file: "
+                  "`# box xmin xmax ymin ymax zmin zmax`, then `[id] x y z r` lines")
       ->required()->check(CLI::ExistingFile);
   sub->add_option("--out", opts->out,
                   "Output CSV: id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours")

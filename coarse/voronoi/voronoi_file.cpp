@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "coarse/io/h5md_reader.hpp"
+#include "coarse/io/trajectory_reader.hpp"
 #include "coarse/voronoi/sphere_text_reader.hpp"
 
 namespace mm::coarse {
@@ -46,22 +47,52 @@ VoronoiFileSummary write_power_cells_csv(const Snapshot& s, const PowerCells& c,
   return sum;
 }
 
-VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std::string& out,
-                                PowerCellMethod method) {
-  Snapshot s;
+namespace {
+
+bool starts_with_box_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string first;
+  return std::getline(in, first) && first.rfind("# box", 0) == 0;
+}
+
+// Frame `frame` of any input: sphere text, our H5MD (random access), or a dump the dump readers
+// know (LAMMPS, LIGGGHTS, MercuryDPM; read forwards one frame at a time).
+Snapshot read_input(const std::string& input, long frame) {
+  if (frame < 0) throw std::runtime_error(fmt::format("{}: --frame {} is negative", input, frame));
+  if (starts_with_box_line(input)) {
+    if (frame != 0)
+      throw std::runtime_error(fmt::format("{}: --frame {}: a sphere text file holds one frame (0)", input, frame));
+    return read_sphere_text(input);
+  }
   if (is_h5md_file(input)) {
     const H5mdReader reader(input);
     const std::size_t frames = reader.frame_count();
-    if (frame < 0 || static_cast<std::size_t>(frame) >= frames)
+    if (static_cast<std::size_t>(frame) >= frames)
       throw std::runtime_error(fmt::format("{}: --frame {}: the trajectory has frames 0..{}", input, frame,
                                            static_cast<long>(frames) - 1));
-    s = reader.read_frame(static_cast<std::size_t>(frame), /*with_contacts=*/false);  // not needed
-    if (s.source.empty()) s.source = fmt::format("{} frame {}", input, frame);
-  } else {
-    if (frame != 0)
-      throw std::runtime_error(fmt::format("{}: --frame {}: a sphere text file holds one frame (0)", input, frame));
-    s = read_sphere_text(input);
+    return reader.read_frame(static_cast<std::size_t>(frame), /*with_contacts=*/false);  // not needed
   }
+  try {
+    io::detect_format(input);
+  } catch (const std::exception&) {
+    throw std::runtime_error(fmt::format(
+        "{}:1: expected `# box xmin xmax ymin ymax zmin zmax` (sphere text file), an H5MD trajectory "
+        "or a LAMMPS/LIGGGHTS/MercuryDPM dump", input));
+  }
+  io::ReadOptions options;
+  options.density = 1.0;  // masses play no part in power cells: read dumps without a mass column
+  const auto source = io::open_trajectory(input, options);
+  Snapshot s;
+  for (long k = 0; source->next(s); ++k)
+    if (k == frame) return s;
+  throw std::runtime_error(fmt::format("{}: --frame {}: the trajectory has fewer frames", input, frame));
+}
+
+}  // namespace
+
+VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std::string& out,
+                                PowerCellMethod method) {
+  const Snapshot s = read_input(input, frame);
   return write_power_cells_csv(s, compute_power_cells(s, method), out);
 }
 

@@ -20,8 +20,8 @@ struct VoronoiFileSummary {
 VoronoiFileSummary write_power_cells_csv(const Snapshot& snapshot, const PowerCells& cells,
                                          const std::string& out);
 
-// The whole command: `input` is our H5MD trajectory (frame `frame`, from 0) or a sphere text file
-// (sphere_text_reader.hpp; frame must be 0).
+// The whole command: `input` is a sphere text file (sphere_text_reader.hpp; frame must be 0), our
+// H5MD trajectory, or a dump the dump readers know (LAMMPS, LIGGGHTS, MercuryDPM); `frame` from 0.
 VoronoiFileSummary voronoi_file(const std::string& input, long frame, const std::string& out,
                                 PowerCellMethod method);
 

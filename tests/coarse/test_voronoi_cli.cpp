@@ -92,6 +92,17 @@ TEST(VoronoiCommand, ReadsTheRequestedFrameOfAnH5mdTrajectory) {
   EXPECT_NE(slurp(log).find("frames 0..1"), std::string::npos) << slurp(log);
 }
 
+// The LAMMPS dump the fixture was converted from (tests/benchmarks/dump_to_spheres.sh), read by
+// the dump readers: the same cells.
+TEST(VoronoiCommand, ReadsTheLammpsDumpLikeItsSphereFile) {
+  const auto a = scratch("from_txt.csv"), b = scratch("from_dump.csv"), log = scratch("dump.log");
+  ASSERT_EQ(run(fmt::format("'{}' --out '{}'", MM_TEST_DATA "/voronoi/dense300.txt", a.string()), log), 0) << slurp(log);
+  ASSERT_EQ(run(fmt::format("'{}' --out '{}'", MM_TEST_DATA "/voronoi/dense300.dump", b.string()), log), 0) << slurp(log);
+  EXPECT_EQ(slurp(a), slurp(b));
+  EXPECT_NE(run(fmt::format("'{}' --frame 1 --out '{}'", MM_TEST_DATA "/voronoi/dense300.dump", b.string()), log), 0);
+  EXPECT_NE(slurp(log).find("fewer frames"), std::string::npos) << slurp(log);
+}
+
 TEST(VoronoiCommand, BadInputNamesFileAndLine) {
   const auto input = scratch("bad.txt"), out = scratch("bad.csv"), log = scratch("bad.log");
   std::ofstream(input) << "# box 0 10 0 10 0 10\n1 2 3 0.5\n4 5 six 0.5\n";
