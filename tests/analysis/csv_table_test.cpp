@@ -7,6 +7,7 @@
 
 #include "analysis/curves/branches.hpp"
 #include "analysis/curves/csv_table.hpp"
+#include "../common/temp_path.hpp"
 
 namespace mm::analysis {
 namespace {
@@ -62,7 +63,7 @@ TEST(CsvTable, RaggedRowsAndBadHeadersAreRefused) {
 }
 
 TEST(CsvTable, FileReadingIsBounded) {
-  const auto path = std::filesystem::temp_directory_path() / "mm_csv_table_test.csv";
+  const auto path = mm::test::temp_path("mm_csv_table_test.csv");
   {
     std::ofstream out(path);
     out << "nu,p\n0.5,0\n0.6,1\n";

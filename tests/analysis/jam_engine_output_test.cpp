@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "analysis/jamming/jam_analysis.hpp"
+#include "../common/temp_path.hpp"
 
 namespace mm::analysis {
 namespace {
@@ -59,7 +60,7 @@ TEST(JamEngineOutput, PhaseSelection) {
 
 TEST(JamEngineOutput, WidestRunWithoutPhaseColumn) {
   // No phase or phase_kind column: the branch comes from d(nu), its segments are contiguous runs.
-  const auto path = std::filesystem::temp_directory_path() / "mm_jam_runs.csv";
+  const auto path = mm::test::temp_path("mm_jam_runs.csv");
   {
     std::ofstream out(path);
     out << "nu,p_star\n";

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "../common/temp_path.hpp"
 
 namespace mm::coarse::test {
 
@@ -40,7 +41,7 @@ inline std::array<double, 6> lammps_order(const Eigen::Matrix3d& s) {
 struct TempDir {
   std::filesystem::path dir;
   explicit TempDir(const std::string& name) {
-    dir = std::filesystem::temp_directory_path() / ("mm_dumps_" + name + "_" + std::to_string(::getpid()));
+    dir = mm::test::temp_path("mm_dumps_" + name + "_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
   }
   ~TempDir() { std::error_code ec; std::filesystem::remove_all(dir, ec); }

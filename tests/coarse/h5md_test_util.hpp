@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 #include <unistd.h>
+#include "../common/temp_path.hpp"
 
 namespace mm::coarse::test {
 
@@ -21,7 +22,7 @@ class ScratchDir {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     const std::string name = std::string("mm_h5md_") + (info ? info->name() : "x") + "_" +
                              std::to_string(::getpid());
-    dir_ = std::filesystem::temp_directory_path() / name;
+    dir_ = mm::test::temp_path(name);
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

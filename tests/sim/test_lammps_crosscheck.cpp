@@ -13,6 +13,7 @@
 #include "csv_rows.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
+#include "../common/temp_path.hpp"
 
 using namespace mm::sim;
 
@@ -50,7 +51,7 @@ TEST(LammpsCrossCheck, PressureHistoryOfTheBenchmarkSqueezeAgreesWithLammps) {
   scene.protocol.resize(1);
   scene.protocol[0].steps = 6000;
   scene.output.observables_every = 500;
-  const auto out = std::filesystem::temp_directory_path() / "mm_lammps_crosscheck";
+  const auto out = mm::test::temp_path("mm_lammps_crosscheck");
   std::filesystem::remove_all(out);
   run_scene(scene, {out.string(), false, false});
   const auto lammps = read_lammps_thermo(data + "/lammps_first6000.log");

@@ -11,6 +11,7 @@
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/system.hpp"
 #include "sim/scene/contact_section.hpp"
+#include "../common/temp_path.hpp"
 
 using namespace mm::sim;
 
@@ -38,7 +39,7 @@ TEST(ModelSelection, FrictionlessScenesCarryNoTangentialStateAndNoRotation) {
 }
 
 TEST(ModelSelection, ContactCurveProgramWritesTheHystereticLaw) {
-  const auto dir = std::filesystem::temp_directory_path() / "mm_contact_curve";
+  const auto dir = mm::test::temp_path("mm_contact_curve");
   std::filesystem::create_directories(dir);
   const std::string out = (dir / "curve.csv").string();
   std::filesystem::remove(out);
@@ -67,7 +68,7 @@ TEST(ModelSelection, ContactCurveProgramWritesTheHystereticLaw) {
 }
 
 TEST(ModelSelection, ContactCurveProgramRejectsABadOverlapFileNamingTheLine) {
-  const auto dir = std::filesystem::temp_directory_path() / "mm_contact_curve_bad";
+  const auto dir = mm::test::temp_path("mm_contact_curve_bad");
   std::filesystem::create_directories(dir);
   const std::string bad = (dir / "bad.csv").string();
   std::ofstream(bad) << "delta\n0.01\n0.02x\n";

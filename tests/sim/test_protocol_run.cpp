@@ -12,6 +12,7 @@
 #include "csv_rows.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
+#include "../common/temp_path.hpp"
 
 using namespace mm::sim;
 
@@ -46,7 +47,7 @@ Scene small_scene(double mu) {
 
 TEST(ProtocolRun, PhasesReachTheirTargetsAndTheBoxFollowsTheStrainRate) {
   for (double mu : {0.0, 0.5}) {
-    const auto dir = std::filesystem::temp_directory_path() / ("mm_protocol_" + std::to_string(mu));
+    const auto dir = mm::test::temp_path("mm_protocol_" + std::to_string(mu));
     std::filesystem::remove_all(dir);
     const Scene scene = small_scene(mu);
     run_scene(scene, {dir.string(), false, false});
@@ -107,8 +108,8 @@ TEST(ProtocolRun, SameSeedSameTrajectoryAndExistingOutputIsNotOverwritten) {
   Scene scene = small_scene(0.5);
   scene.protocol.resize(1);
   scene.protocol[0].duration = 5.0;
-  const auto a = std::filesystem::temp_directory_path() / "mm_seed_a";
-  const auto b = std::filesystem::temp_directory_path() / "mm_seed_b";
+  const auto a = mm::test::temp_path("mm_seed_a");
+  const auto b = mm::test::temp_path("mm_seed_b");
   std::filesystem::remove_all(a);
   std::filesystem::remove_all(b);
   run_scene(scene, {a.string(), false, false});
@@ -124,8 +125,8 @@ TEST(ProtocolRun, SameSeedSameTrajectoryAndExistingOutputIsNotOverwritten) {
 TEST(ProtocolRun, AContinuedRunStartsFromTheLastFrameOfATrajectory) {
   Scene first = small_scene(0.5);
   first.protocol.resize(1);
-  const auto a = std::filesystem::temp_directory_path() / "mm_continue_a";
-  const auto b = std::filesystem::temp_directory_path() / "mm_continue_b";
+  const auto a = mm::test::temp_path("mm_continue_a");
+  const auto b = mm::test::temp_path("mm_continue_b");
   std::filesystem::remove_all(a);
   std::filesystem::remove_all(b);
   run_scene(first, {a.string(), false, false});

@@ -14,6 +14,7 @@
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/engine/system.hpp"
+#include "../common/temp_path.hpp"
 
 using namespace mm::sim;
 
@@ -49,7 +50,7 @@ TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) 
   scene.protocol = {c};
   scene.output.observables_every = 500;
   scene.output.snapshots_every = 20000;
-  const auto dir = std::filesystem::temp_directory_path() / "mm_sigterm";
+  const auto dir = mm::test::temp_path("mm_sigterm");
   std::filesystem::remove_all(dir);
   const pid_t child = fork();
   ASSERT_GE(child, 0);

@@ -6,12 +6,15 @@
 
 #include "sim/scene/scene.hpp"
 #include "sim/scene/toml_table.hpp"
+#include "../common/temp_path.hpp"
 
 using namespace mm::sim;
 
 namespace {
 std::string write_scene(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("mm_scene_" + name + ".toml");
+  const auto dir = mm::test::temp_path("mm_scenes");
+  std::filesystem::create_directories(dir);
+  const auto path = dir / ("mm_scene_" + name + ".toml");
   std::ofstream(path) << text;
   return path.string();
 }
