@@ -8,6 +8,7 @@
 #include "coarse/fields/cg_run.hpp"
 #include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/trajectory_reader.hpp"
+#include "coarse/voronoi/power_cells.hpp"
 
 namespace mm::coarse {
 
@@ -17,7 +18,7 @@ struct CgCommandOptions {
   std::string input, out, kernel = "gaussian", grid = "32", profile, method = "auto", frames = ":",
               rattlers = "none";
   std::optional<double> width, width_mean_radius, cutoff;
-  bool global = false;
+  bool global = false, voronoi = false;
   int threads = 0;
   std::string format = "auto";
   io::ReadOptions read;
@@ -59,6 +60,7 @@ void run(const CgCommandOptions& c) {
   o.frames = FrameRange::parse(c.frames);
   o.rattlers = parse_rattler_mode(c.rattlers);
   o.threads = c.threads;
+  if (c.voronoi) o.cell_volumes = [](const Snapshot& s) { return compute_power_cells(s).cell_volume; };
   io::ReadOptions read = c.read;
   read.format = io::parse_dump_format(c.format);
   CgRunResult r;
@@ -103,6 +105,8 @@ void add_cg_command(CLI::App& app) {
   sub->add_option("--grid", o->grid, "N or NX,NY,NZ nodes of the periodic grid")->capture_default_str();
   sub->add_option("--profile", o->profile, "Axes kept (x, y, z or two of them); the others are averaged");
   sub->add_flag("--global", o->global, "Box average only (printed; written if --out is given)");
+  sub->add_flag("--voronoi", o->voronoi,
+                "Also the local volume fraction from power cells (CGAL): voronoi_volume_fraction");
   sub->add_option("--method", o->method, "direct | fft | auto")->capture_default_str();
   sub->add_option("--frames", o->frames, "Frames A:B:S (B exclusive) or one index; time-averaged")
       ->capture_default_str();

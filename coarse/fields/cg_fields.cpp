@@ -33,7 +33,7 @@ CgFields form_fields(const FieldSums& sums) {
     return out.fields.back().values;
   };
   // Reserve so the references below stay valid.
-  out.fields.reserve(14);
+  out.fields.reserve(16);
   auto& rho = add("density", 1, "mass/length^3");
   auto& nu = add("volume_fraction", 1, "1");
   auto& j = add("momentum", 3, "mass/(length^2 time)");
@@ -48,6 +48,11 @@ CgFields form_fields(const FieldSums& sums) {
   auto& dev = add("fabric_deviator", 9, "1");
   auto& ani = add("fabric_anisotropy", 1, "1");
   auto& vfab = add("volume_fabric", 9, "1");
+  // Voronoi fields only when the sums carry power-cell volumes (cg --voronoi).
+  bool with_cells = false;
+  for (std::size_t i = 0; i < n && !with_cells; ++i) with_cells = sums.at(i)[fs::cell_volume] > 0.0;
+  std::vector<double>* cell = with_cells ? &add("cell_volume_density", 1, "1") : nullptr;
+  std::vector<double>* nu_vor = with_cells ? &add("voronoi_volume_fraction", 1, "1") : nullptr;
 
   for (std::size_t i = 0; i < n; ++i) {
     double s[fs::count];
@@ -68,6 +73,10 @@ CgFields form_fields(const FieldSums& sums) {
       st[9 * i + e] = sk[9 * i + e] + sc[9 * i + e];
     }
     z[i] = s[fs::number] > 0.0 ? s[fs::contact_number] / s[fs::number] : 0.0;
+    if (with_cells) {
+      (*cell)[i] = s[fs::cell_volume];
+      (*nu_vor)[i] = s[fs::cell_volume] > 0.0 ? s[fs::volume] / s[fs::cell_volume] : 0.0;
+    }
     sym_to_full(s + fs::volume_fabric, &vfab[9 * i]);
     if (s[fs::contact_number] > 0.0) {
       double f[9];

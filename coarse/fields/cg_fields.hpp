@@ -13,6 +13,8 @@
 //   fabric             F = sum_i phi sum_{c in i} n n / sum_i C_i phi   (trace 1)
 //   fabric_deviator    F - I/3;  fabric_anisotropy  a = sqrt(3/2 F':F') (0 isotropic, 1 uniaxial)
 //   volume_fabric      F_v = sum_i V_i phi sum_{c in i} n n    (trace = sum V_i C_i phi ~ nu Z)
+//   cell_volume_density  sum V_cell,i phi  (only with power cells: integrates to the box volume)
+//   voronoi_volume_fraction  (sum V_i phi)/(sum V_cell,i phi)  (local nu from the power cells)
 // Tensors are stored row-major (component 3a + b is the (a, b) entry).
 #include <string>
 #include <vector>

@@ -98,7 +98,8 @@ CgRunResult run_cg(const CgRunOptions& o, std::size_t frame_count, const FrameRe
 
   for (std::size_t f : frames) {
     const Snapshot snap = read_frame(f);
-    const CgSources src = make_cg_sources(snap, o.rattlers);
+    CgSources src = make_cg_sources(snap, o.rattlers);
+    if (o.cell_volumes) set_cell_volumes(src, o.cell_volumes(snap));
     if (!kernel) {  // the first frame fixes kernel, grid and method
       if (o.cutoff) kernel = Kernel::with_mercury_cutoff(o.kernel, *o.cutoff);
       else if (o.width) kernel = Kernel::with_width(o.kernel, *o.width);

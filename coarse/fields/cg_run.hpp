@@ -38,6 +38,9 @@ struct CgRunOptions {
   FrameRange frames;
   RattlerMode rattlers = RattlerMode::none;
   int threads = 0;
+  // When set, gives each frame's per-particle power-cell volumes (in the snapshot's particle
+  // order): the fields then include voronoi_volume_fraction.
+  std::function<std::vector<double>(const Snapshot&)> cell_volumes;
 };
 
 struct CgRunResult {

@@ -177,4 +177,15 @@ CgSources make_cg_sources(const Snapshot& s, RattlerMode rattlers, int min_conta
   return out;
 }
 
+void set_cell_volumes(CgSources& sources, const std::vector<double>& cell_volume) {
+  if (cell_volume.size() != sources.particle.size())
+    throw std::runtime_error(fmt::format("{} cell volumes for {} particles", cell_volume.size(),
+                                         sources.particle.size()));
+  for (std::size_t k = 0; k < cell_volume.size(); ++k) {
+    if (!(cell_volume[k] >= 0.0) || !std::isfinite(cell_volume[k]))
+      throw std::runtime_error(fmt::format("cell volume {} of particle {} is not a volume", cell_volume[k], k));
+    sources.particle[k][field_sums::cell_volume] = cell_volume[k];
+  }
+}
+
 }  // namespace mm::coarse

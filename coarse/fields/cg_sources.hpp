@@ -41,4 +41,9 @@ struct CgSources {
 CgSources make_cg_sources(const Snapshot& snapshot, RattlerMode rattlers = RattlerMode::none,
                           int min_contacts = 4);
 
+// Gives particle k the charge V_cell,k (its power-cell volume, from coarse/voronoi): the grid then
+// carries sum V_cell phi, and nu_voronoi = (sum V_p phi)/(sum V_cell phi) is the Voronoi-based local
+// volume fraction field (its box average is exactly the global nu, since the cells tile the box).
+void set_cell_volumes(CgSources& sources, const std::vector<double>& cell_volume);
+
 }  // namespace mm::coarse

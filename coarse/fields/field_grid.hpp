@@ -26,9 +26,10 @@ constexpr int number = 11;         // n = sum phi
 constexpr int contact_number = 12; // sum C_i phi (C_i: contacts of particle i)
 constexpr int fabric = 13;         // sum_i phi sum_{c in i} n n (6)
 constexpr int volume_fabric = 19;  // sum_i V_i phi sum_{c in i} n n (6)
-constexpr int particle_count = 25; // components 0..24 are deposited by particles
-constexpr int contact_stress = 25; // sum_c f (x) l psi_c (9, full, row-major: f_a l_b)
-constexpr int count = 34;
+constexpr int cell_volume = 25;    // sum V_cell,i phi (power cell of i; 0 when not computed)
+constexpr int particle_count = 26; // components 0..25 are deposited by particles
+constexpr int contact_stress = 26; // sum_c f (x) l psi_c (9, full, row-major: f_a l_b)
+constexpr int count = 35;
 constexpr std::array<int, 6> sym_a{0, 0, 0, 1, 1, 2}, sym_b{0, 1, 2, 1, 2, 2};
 }  // namespace field_sums
 
