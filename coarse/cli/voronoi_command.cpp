@@ -45,7 +45,7 @@ void add_voronoi_command(CLI::App& app) {
                   "`# box xmin xmax ymin ymax zmin zmax`, then `[id] x y z r` lines")
       ->required()->check(CLI::ExistingFile);
   sub->add_option("--out", opts->out,
-                  "Output CSV: id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours")
+                  "Output CSV: id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours")
       ->required();
   sub->add_option("--frame", opts->frame, "Frame of the trajectory, from 0 (default 0; a text file has only 0)");
   sub->add_option("--method", opts->method,

@@ -26,7 +26,7 @@ VoronoiFileSummary write_power_cells_csv(const Snapshot& s, const PowerCells& c,
   {
     std::ofstream f(tmp);
     if (!f) throw std::runtime_error(fmt::format("{}: cannot write", out));
-    f << "id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours\n";
+    f << "id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours\n";
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double r = p.radius[i];
       balls += 4.0 / 3.0 * std::numbers::pi * r * r * r;

@@ -15,7 +15,7 @@ struct VoronoiFileSummary {
   double cell_volume_sum_error = 0.0;              // sum of cell volumes / box volume - 1
 };
 
-// Columns: id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours (docs/voronoi.md).
+// Columns: id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours (docs/voronoi.md).
 // Writes `out` through a temporary file, so a failed run leaves no partial CSV.
 VoronoiFileSummary write_power_cells_csv(const Snapshot& snapshot, const PowerCells& cells,
                                          const std::string& out);

@@ -41,7 +41,7 @@ TEST(VoronoiCommand, WritesOneRowPerParticleMatchingTheLibrary) {
   std::ifstream f(out);
   std::string line;
   std::getline(f, line);
-  EXPECT_EQ(line, "id,radius,cell_volume,local_nu,local_nu_overlap_corrected,neighbours");
+  EXPECT_EQ(line, "id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours");
   std::size_t rows = 0;
   double volume = 0.0;
   while (std::getline(f, line)) {
