@@ -221,9 +221,12 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         const Observables o = write_observables(ph, kind);
         p_star = o.p_star;
         if (phase.until_kinetic_energy_below && o.e_kin + o.e_rot < *phase.until_kinetic_energy_below) {
+          // Relaxed early. The end of the run (or of a phase, when snapshots are periodic) gets a
+          // snapshot with contacts: one more measured step if this one carried no records.
           if (snap_every > 0 || ph + 1 == scene.protocol.size()) {
             if (!snap) {
               system.step(true, &records);
+              ++steps_done;
               write_observables(ph, kind);
             }
             write_snapshot();

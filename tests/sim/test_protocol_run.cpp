@@ -141,3 +141,19 @@ TEST(ProtocolRun, AContinuedRunStartsFromTheLastFrameOfATrajectory) {
   ASSERT_FALSE(rows.empty());
   EXPECT_NEAR(std::stod(rows.front().at("nu")), 0.55, 1e-10);  // CSV keeps 12 digits
 }
+
+TEST(ProtocolRun, RelaxEndsEarlyOnceTheKineticEnergyIsBelowTheThreshold) {
+  Scene scene = small_scene(0.0);
+  Phase relax;
+  relax.kind = PhaseKind::relax;
+  relax.duration = 1000.0;                  // would be 270 000 steps
+  relax.until_kinetic_energy_below = 1e30;  // met at the first observation
+  scene.protocol = {scene.protocol[0], relax};
+  const auto dir = mm::test::temp_path("mm_relax_early");
+  std::filesystem::remove_all(dir);
+  const RunSummary s = run_scene(scene, {dir.string(), false, false});
+  const long compress_steps = std::lround(30.0 / 0.0037);
+  EXPECT_LE(s.steps, compress_steps + 2 * scene.output.observables_every);
+  const mm::coarse::H5mdReader reader((dir / "trajectory.h5").string());
+  EXPECT_EQ(reader.read_frame(reader.frame_count() - 1).step, s.steps + 1);  // +1: the initial step
+}
