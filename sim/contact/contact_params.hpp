@@ -45,6 +45,8 @@ struct ContactParams {
   double gamma_t() const { return gammat_over_gamma * gamma_n; }
   double gamma_b() const { return gammab_over_gamma * gamma_n; }
   double gamma_br() const { return gammabr_over_gamma * gamma_n; }
+  // k1 < k2hat and phi_f > 0: the normal law has plastic history (otherwise it is k2hat*delta).
+  bool plastic() const { return k1_over_k < 1.0 && phi_f > 0.0; }
   // A scene with mu_s = mu_d = 0 carries no tangential state and no rotation.
   bool frictional() const { return mu_s > 0.0 || mu_d > 0.0; }
 };

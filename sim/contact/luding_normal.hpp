@@ -29,7 +29,7 @@ struct LudingPairLaw {
   LudingPairLaw() = default;
   LudingPairLaw(const ContactParams& p, double a12)
       : k1(p.k1()), k2hat(p.k2hat()), kc(p.kc()), update(p.adhesive_update) {
-    elastic = !(k1 < k2hat) || !(p.phi_f > 0.0);
+    elastic = !p.plastic();
     if (elastic) {
       delta_max_star = std::numeric_limits<double>::infinity();
       slope = 0.0;

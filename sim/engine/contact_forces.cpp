@@ -230,7 +230,7 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace) {
   for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
-  const bool plastic = params.k1_over_k < 1.0 && params.phi_f > 0.0;
+  const bool plastic = params.plastic();
   const bool friction = params.frictional();
   ForceSums sums;
   if (friction && plastic) sums = force_loop<true, true>(p, list, box, params, options, workspace);

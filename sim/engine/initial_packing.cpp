@@ -97,11 +97,10 @@ InitialState read_lammps_data(const std::string& path, bool rotation) {
     p.y[read] = y - lo[1];
     p.z[read] = z - lo[2];
     p.mass[read] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[read], 3);
-    p.inv_mass[read] = 1.0 / p.mass[read];
-    if (rotation) p.inv_inertia[read] = 1.0 / (0.4 * p.mass[read] * p.radius[read] * p.radius[read]);
     ++read;
   }
   if (read != n) fail(fmt::format("the Atoms section ends after {} of {} atoms", read, n));
+  p.set_inverse_masses();
   return s;
 }
 
@@ -123,7 +122,6 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
     p.id[i] = snap.particles.id.empty() ? static_cast<std::int64_t>(i + 1) : snap.particles.id[i];
     p.radius[i] = snap.particles.radius[i];
     p.mass[i] = snap.particles.mass[i];
-    p.inv_mass[i] = 1.0 / p.mass[i];
     const coarse::Vec3 x = snap.particles.position[i] - snap.box.lo;
     p.x[i] = x.x();
     p.y[i] = x.y();
@@ -133,15 +131,13 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
       p.vy[i] = snap.particles.velocity[i].y();
       p.vz[i] = snap.particles.velocity[i].z();
     }
-    if (rotation) {
-      p.inv_inertia[i] = 1.0 / (0.4 * p.mass[i] * p.radius[i] * p.radius[i]);
-      if (snap.particles.has_angular_velocity()) {
-        p.wx[i] = snap.particles.angular_velocity[i].x();
-        p.wy[i] = snap.particles.angular_velocity[i].y();
-        p.wz[i] = snap.particles.angular_velocity[i].z();
-      }
+    if (rotation && snap.particles.has_angular_velocity()) {
+      p.wx[i] = snap.particles.angular_velocity[i].x();
+      p.wy[i] = snap.particles.angular_velocity[i].y();
+      p.wz[i] = snap.particles.angular_velocity[i].z();
     }
   }
+  p.set_inverse_masses();
   return s;
 }
 

@@ -25,8 +25,10 @@ struct Particles {
   }
   bool has_rotation() const { return !wx.empty(); }
 
-  // Mass and inertia of solid spheres of the given density, from the radii already set.
+  // Mass of solid spheres of the given density from the radii already set, then the inverses.
   void set_solid_spheres(double density);
+  // 1/m and, with rotation, 1/I = 1/(2/5 m a^2) of solid spheres, from mass and radius.
+  void set_inverse_masses();
 };
 
 }  // namespace mm::sim

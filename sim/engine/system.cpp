@@ -17,10 +17,8 @@ System::System(Particles particles, double box_length, const ContactParams& para
     const std::size_t n = p_.size();
     for (auto* v : {&p_.wx, &p_.wy, &p_.wz, &p_.tx, &p_.ty, &p_.tz, &p_.inv_inertia})
       v->assign(rotation ? n : 0, 0.0);
-    if (rotation)
-      for (std::size_t i = 0; i < n; ++i)
-        p_.inv_inertia[i] = 1.0 / (0.4 * p_.mass[i] * p_.radius[i] * p_.radius[i]);
   }
+  p_.set_inverse_masses();  // derived from mass and radius, whatever the caller filled in
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double a = p_.radius[i];
     particle_volume_ += 4.0 / 3.0 * std::numbers::pi * a * a * a;
@@ -113,8 +111,7 @@ std::string System::describe_particle(std::size_t i) const {
       const std::size_t other = a == i ? b : a;
       double d2 = 0.0;
       for (const auto* c : {&p_.x, &p_.y, &p_.z}) {
-        double d = (*c)[i] - (*c)[other];
-        d -= L * std::nearbyint(d / L);
+        const double d = minimum_image((*c)[i] - (*c)[other], L, 0.5 * L);
         d2 += d * d;
       }
       const double overlap = p_.radius[i] + p_.radius[other] - std::sqrt(d2);
