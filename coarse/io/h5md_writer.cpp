@@ -34,8 +34,11 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   Hid fcpl(h5::check(H5Pcreate(H5P_FILE_CREATE), path, "cannot make file properties"), H5Pclose);
   h5::check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), path,
             "cannot set file space strategy");
+  // Metadata written between flushes (cache evictions) could point past the end-of-file address
+  // of the last flushed superblock: a killed writer then leaves an unreadable file. No evictions.
+  const Hid fapl = h5::crash_safe_file_access(path);
   w.file = Hid(h5::check(H5Fcreate(path.c_str(), options.overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
-                                   fcpl.get(), H5P_DEFAULT),
+                                   fcpl.get(), fapl.get()),
                          path, "cannot create HDF5 file"),
                H5Fclose);
   Hid h5md = h5::create_group(w.file.get(), "h5md", path);

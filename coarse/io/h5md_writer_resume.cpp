@@ -46,7 +46,8 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
   if (!std::filesystem::exists(path, ec))
     throw std::runtime_error(path + ": no such file (nothing to resume)");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + ": not a readable HDF5 file");
-  file = Hid(h5::check(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), path,
+  const Hid fapl = h5::crash_safe_file_access(path);  // as when the file was created
+  file = Hid(h5::check(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()), path,
                        "cannot open to resume (truncated, corrupt, or open elsewhere?)"),
              H5Fclose);
   const hid_t f = file.get();

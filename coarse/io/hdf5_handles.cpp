@@ -67,6 +67,21 @@ H5O_type_t object_type(hid_t loc, const std::string& path) {
   return info.type;
 }
 
+Hid crash_safe_file_access(const std::string& file) {
+  Hid fapl(check(H5Pcreate(H5P_FILE_ACCESS), file, "cannot make file access properties"), H5Pclose);
+  H5AC_cache_config_t config;
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  if (H5Pget_mdc_config(fapl.get(), &config) < 0)
+    throw std::runtime_error(file + ": cannot read the metadata cache configuration");
+  config.evictions_enabled = false;
+  config.incr_mode = H5C_incr__off;
+  config.flash_incr_mode = H5C_flash_incr__off;
+  config.decr_mode = H5C_decr__off;
+  if (H5Pset_mdc_config(fapl.get(), &config) < 0)
+    throw std::runtime_error(file + ": cannot configure the metadata cache");
+  return fapl;
+}
+
 Hid create_group(hid_t loc, const std::string& name, const std::string& file) {
   return Hid(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file,
                    "cannot create group " + name),

@@ -78,6 +78,11 @@ bool path_exists(hid_t loc, const std::string& path);
 // The object type at path (H5O_TYPE_GROUP / H5O_TYPE_DATASET) or H5O_TYPE_UNKNOWN when absent.
 H5O_type_t object_type(hid_t loc, const std::string& path);
 
+// File-access properties of a writer that must survive being killed: the metadata cache never
+// evicts (so metadata reaches the disk only at H5Fflush, together with the end-of-file address it
+// refers to) and never resizes itself (HDF5 requires that for disabled evictions).
+Hid crash_safe_file_access(const std::string& file);
+
 Hid create_group(hid_t loc, const std::string& name, const std::string& file);
 Hid open_group(hid_t loc, const std::string& path, const std::string& file);
 Hid open_dataset(hid_t loc, const std::string& path, const std::string& file);
