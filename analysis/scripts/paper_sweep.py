@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""Runs the paper's sweep (or part of it) at a chosen multiple of the paper's strain rate.
+
+Each scene of data/scenes/sweep/ (or any scene given with --scene) is rewritten with every
+phase duration divided by RATE and the output intervals scaled to keep the same number of
+rows per unit of volume fraction, then run with `micromacro run`, then fitted with
+`micromacro jam`. Runs that already finished (a fit.json exists) are skipped, so the script
+can be stopped and started again.
+
+  python3 analysis/scripts/paper_sweep.py --rate 10 --out runs/sweep-r10
+  python3 analysis/scripts/paper_sweep.py --rate 30 --scene data/scenes/sweep/paper_mu0.5_kc20.0.toml \
+      --out runs/rate
+"""
+import argparse
+import pathlib
+import re
+import subprocess
+import sys
+import time
+
+root = pathlib.Path(__file__).resolve().parents[2]
+
+
+def scaled_scene(text: str, rate: float) -> str:
+    """The scene with durations / rate and output intervals / rate (rounded, at least 1)."""
+    def scale_duration(m):
+        return f"{m.group(1)}{float(m.group(2)) / rate!r}"
+
+    def scale_every(m):
+        return f"{m.group(1)}{max(1, round(int(m.group(2)) / rate))}"
+
+    text = re.sub(r"^(duration\s*=\s*)([0-9.eE+-]+)", scale_duration, text, flags=re.M)
+    text = re.sub(r"^((?:observables|snapshots)_every\s*=\s*)([0-9]+)", scale_every, text, flags=re.M)
+    return f"# written by analysis/scripts/paper_sweep.py at {rate}x the paper's strain rate\n" + text
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rate", type=float, required=True, help="multiple of the paper's strain rate")
+    ap.add_argument("--out", required=True, help="folder for one sub-folder per scene")
+    ap.add_argument("--scene", action="append", help="scene file(s); default: data/scenes/sweep/*.toml")
+    ap.add_argument("--binary", default=str(root / "build" / "micromacro"))
+    args = ap.parse_args()
+
+    scenes = [pathlib.Path(s) for s in args.scene] if args.scene else sorted(
+        (root / "data" / "scenes" / "sweep").glob("paper_mu*.toml"))
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rate_tag = f"r{args.rate:g}"
+    for scene in scenes:
+        name = f"{scene.stem}_{rate_tag}"
+        run_dir = out / name
+        fit = run_dir / "fit.json"
+        if fit.exists():
+            print(f"{name}: done already", flush=True)
+            continue
+        scene_file = out / f"{name}.toml"
+        scene_file.write_text(scaled_scene(scene.read_text(), args.rate))
+        start = time.time()
+        subprocess.run([args.binary, "run", str(scene_file), "--out", str(run_dir), "--overwrite", "--quiet"],
+                       check=True)
+        wall = time.time() - start
+        subprocess.run([args.binary, "jam", str(run_dir / "observables.csv"), "--out", str(fit)], check=True)
+        (run_dir / "wall_seconds.txt").write_text(f"{wall:.1f}\n")
+        print(f"{name}: {wall:.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
