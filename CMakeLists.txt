@@ -15,6 +15,13 @@ endif()
 option(MM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MM_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(MM_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+# Sanitizers for every target, e.g. -DMM_SANITIZE=address,undefined (.ci/sanitize.sh,
+# docs/reliability.md): every report stops the program (no recovery).
+set(MM_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for all targets (empty: none)")
+if(MM_SANITIZE)
+  add_compile_options(-fsanitize=${MM_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MM_SANITIZE})
+endif()
 
 # Stop with the Debian package to install when a dependency is missing.
 macro(mm_require_package name debian_package)

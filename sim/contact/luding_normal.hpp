@@ -81,6 +81,29 @@ struct LudingPairLaw {
     return f;
   }
 
+  // Work of the force along virgin loading from overlap a up to b (delta_max <= a <= b): k1*delta
+  // up to delta_max*, then the limit branch of slope k2hat.
+  double virgin_work(double a, double b) const {
+    const double d0_star = (1.0 - k1 / k2hat) * delta_max_star;
+    auto limit_work = [&](double lo, double hi) {
+      return 0.5 * k2hat * ((hi - d0_star) * (hi - d0_star) - (lo - d0_star) * (lo - d0_star));
+    };
+    if (b <= delta_max_star) return 0.5 * k1 * (b * b - a * a);
+    if (a >= delta_max_star) return limit_work(a, b);
+    return 0.5 * k1 * (delta_max_star * delta_max_star - a * a) + limit_work(delta_max_star, b);
+  }
+
+  // Energy dissipated in a force evaluation that moved the history from dmax_before to
+  // dmax_after at overlap delta, integrated along the law's own path (exact, whatever the step):
+  // virgin loading from dmax_before to delta, or a move at fixed overlap (adhesive branch).
+  double plastic_dissipation(double delta, double dmax_before, double dmax_after) const {
+    if (elastic || dmax_after == dmax_before) return 0.0;
+    if (delta > dmax_before)
+      return virgin_work(dmax_before, delta) -
+             (elastic_energy(delta, dmax_after) - elastic_energy(dmax_before, dmax_before));
+    return elastic_energy(delta, dmax_before) - elastic_energy(delta, dmax_after);
+  }
+
   // Potential energy of the contact relative to separation along the current branches: unloading
   // along k2 to delta_min, then along -kc*delta to zero overlap (negative when adhesion wins).
   // With kc = 0 it is (1/2) k2 (delta - delta_0)^2.

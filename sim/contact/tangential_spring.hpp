@@ -47,6 +47,7 @@ inline void rotate_into_tangent_plane(Vec3& xi, const Vec3& n) {
 struct TangentialResult {
   Vec3 force;    // on particle i
   bool sliding;  // the Coulomb limit was active this step
+  double slip_dissipation = 0.0;  // spring energy lost to the reset on slip: kt/2 (|xi_trial|^2 - |xi|^2)
 };
 
 // v_t: tangential relative velocity of i's contact point w.r.t. j's. Updates xi and the contact's
@@ -63,12 +64,13 @@ inline TangentialResult tangential_force(const TangentialLaw& law, Vec3& xi, boo
   if (f2 > limit * limit) {
     const double fmag = std::sqrt(f2);
     f *= law.mu_d * limit_normal / fmag;
+    const double trial2 = xi.squaredNorm();
     xi = -(f + law.gamma_t * v_t) / law.kt;
     sliding = true;
-    return {f, true};
+    return {f, true, 0.5 * law.kt * (trial2 - xi.squaredNorm())};
   }
   sliding = false;
-  return {f, false};
+  return {f, false, 0.0};
 }
 
 }  // namespace mm::sim

@@ -19,7 +19,7 @@ struct ForceTarget {
 
 struct ThreadSums {
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
-  double virial_trace = 0.0, elastic_energy = 0.0;
+  double virial_trace = 0.0, elastic_energy = 0.0, dissipation = 0.0, viscous_virial = 0.0;
   std::size_t contacts = 0;
 };
 
@@ -66,15 +66,19 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       double dmax = 0.0;
       if constexpr (Plastic) {
         const LudingPairLaw law(params, ai * aj / rsum);
-        dmax = list.delta_max[k];
+        const double dmax_before = list.delta_max[k];
+        dmax = dmax_before;
         f_hys = law.force(delta, dmax);
         list.delta_max[k] = dmax;
+        if (dmax != dmax_before) sums.dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
         if (o.elastic_energy) sums.elastic_energy += law.elastic_energy(delta, dmax);
       } else {
         f_hys = k2hat * delta;
         if (o.elastic_energy) sums.elastic_energy += 0.5 * k2hat * delta * delta;
       }
       const double f_n = f_hys - gamma_n * vn;
+      sums.dissipation += gamma_n * vn * vn * o.dt;
+      sums.viscous_virial -= gamma_n * vn * r;
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
       if constexpr (Friction) {
@@ -84,7 +88,9 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         const Vec3 v_t = v_rel - v_rel.dot(nrm) * nrm;
         Vec3 spring(list.xi_x[k], list.xi_y[k], list.xi_z[k]);
         bool sliding = list.sliding[k];
-        f_t = tangential_force(tangential, spring, sliding, nrm, v_t, o.dt, f_n, delta).force;
+        const TangentialResult tr = tangential_force(tangential, spring, sliding, nrm, v_t, o.dt, f_n, delta);
+        f_t = tr.force;
+        sums.dissipation += tangential.gamma_t * v_t.squaredNorm() * o.dt + tr.slip_dissipation;
         list.sliding[k] = sliding;
         list.xi_x[k] = spring.x();
         list.xi_y[k] = spring.y();
@@ -203,25 +209,32 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     trace += s.virial_trace;
     total.contacts += s.contacts;
     total.elastic_energy += s.elastic_energy;
+    total.dissipation += s.dissipation;
+    total.viscous_virial += s.viscous_virial;
   }
   if (!o.full_virial) total.virial.diagonal().setConstant(trace / 3.0);
   return total;
 }
 
-void add_background_damping(Particles& p, const ContactParams& params) {
+// Adds the damping forces; returns the energy they dissipate in a step of dt.
+double add_background_damping(Particles& p, const ContactParams& params, double dt) {
   const double gb = params.gamma_b(), gbr = params.gamma_br();
   const std::size_t n = p.size();
+  double v2 = 0.0, w2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     p.fx[i] -= gb * p.vx[i];
     p.fy[i] -= gb * p.vy[i];
     p.fz[i] -= gb * p.vz[i];
+    v2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
   }
   if (p.has_rotation())
     for (std::size_t i = 0; i < n; ++i) {
       p.tx[i] -= gbr * p.wx[i];
       p.ty[i] -= gbr * p.wy[i];
       p.tz[i] -= gbr * p.wz[i];
+      w2 += p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i];
     }
+  return (gb * v2 + gbr * w2) * dt;
 }
 
 }  // namespace
@@ -237,7 +250,7 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
   else if (friction) sums = force_loop<true, false>(p, list, box, params, options, workspace);
   else if (plastic) sums = force_loop<false, true>(p, list, box, params, options, workspace);
   else sums = force_loop<false, false>(p, list, box, params, options, workspace);
-  add_background_damping(p, params);
+  sums.dissipation += add_background_damping(p, params, options.dt);
   return sums;
 }
 

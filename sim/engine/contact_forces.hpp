@@ -27,6 +27,12 @@ struct ForceSums {
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();  // sum f_i (x) (x_i - x_j): compressive-positive
   std::size_t contacts = 0;
   double elastic_energy = 0.0;
+  // Energy the step dissipates, always counted: dashpots (gamma v^2 dt, with the half-step
+  // velocities the forces use), background damping, plastic history moves, Coulomb slip.
+  double dissipation = 0.0;
+  // Trace of the normal dashpots' virial, sum (-gamma_n v_n) r: the affine deformation works
+  // against the dashpots too (they see only the non-affine velocity), and that work is dissipated.
+  double viscous_virial = 0.0;
 };
 
 struct ForceLoopOptions {

@@ -40,11 +40,13 @@ Observables measure_observables(const System& s) {
   o.e_rot = s.rotational_energy();
   o.e_elastic = s.last_sums().elastic_energy;
   o.w_deformation = s.deformation_work();
+  o.e_dissipated_sum = s.dissipated_energy();
   return o;
 }
 
 std::vector<std::pair<std::string, double>> observable_columns(const Observables& o,
                                                                double initial_mechanical_energy) {
+  const double closure = o.w_deformation - (o.e_kin + o.e_rot + o.e_elastic - initial_mechanical_energy);
   std::vector<std::pair<std::string, double>> c = {
       {"nu", o.nu}, {"box_length", o.box_length}, {"p", o.p}, {"p_star", o.p_star},
       {"p_kinetic", o.p_kinetic}, {"p_contact", o.p_contact}};
@@ -59,7 +61,8 @@ std::vector<std::pair<std::string, double>> observable_columns(const Observables
   c.emplace_back("f6plus", o.fraction[6]);
   c.insert(c.end(), {{"e_kin", o.e_kin}, {"e_rot", o.e_rot}, {"e_elastic", o.e_elastic},
                      {"w_deformation", o.w_deformation},
-                     {"e_dissipated", o.w_deformation - (o.e_kin + o.e_rot + o.e_elastic - initial_mechanical_energy)}});
+                     {"e_dissipated", closure}, {"e_dissipated_sum", o.e_dissipated_sum},
+                     {"e_budget_error", closure - o.e_dissipated_sum}});
   return c;
 }
 

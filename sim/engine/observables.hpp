@@ -21,12 +21,15 @@ struct Observables {
   double c = 0.0, c4_star = 0.0, n4_fraction = 0.0;
   std::array<double, 7> fraction{};  // particles with 0, 1, ..., 5, >= 6 contacts
   double e_kin = 0.0, e_rot = 0.0, e_elastic = 0.0, w_deformation = 0.0;
+  double e_dissipated_sum = 0.0;  // System::dissipated_energy(): the dissipation counted term by term
 };
 
 Observables measure_observables(const System& s);
 
 // Column names and values in the order of observables.csv (after step, time, phase, phase_kind).
-// e_dissipated closes the balance: W_deformation - (E_mech - E_mech at the start).
+// e_dissipated closes the balance: W_deformation - (E_mech - E_mech at the start);
+// e_dissipated_sum is the dissipation counted term by term, and e_budget_error =
+// e_dissipated - e_dissipated_sum what the integrator's energy error leaves (docs/reliability.md).
 std::vector<std::pair<std::string, double>> observable_columns(const Observables& o,
                                                                double initial_mechanical_energy);
 

@@ -130,17 +130,7 @@ class Progress {
 }  // namespace
 
 double scene_time_step(const Scene& scene, double radius_min, double density) {
-  const ContactParams& c = scene.contact;
-  const double tc = smallest_contact_time(c, radius_min, density);
-  const double dt = scene.integration.dt ? *scene.integration.dt : *scene.integration.dt_over_tc * tc;
-  const double m = density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_min, 3);
-  const double limit = 2.0 / std::sqrt(c.k2hat() / (0.5 * m));
-  if (dt > limit && !scene.integration.force_dt)
-    throw std::runtime_error(fmt::format(
-        "{}: [integration] dt = {:.4g} is above the stability limit {:.4g} (2/omega_0 of the "
-        "smallest pair; t_c = {:.4g}); set force_dt = true to run anyway",
-        scene.path, dt, limit, tc));
-  return dt;
+  return checked_time_step(scene, radius_min, density);  // sim/scene/scene.cpp
 }
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {

@@ -22,8 +22,8 @@ struct RunSummary {
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options);
 
-// The time step the scene asks for, checked against the two-body Verlet stability limit
-// 2/omega_0 of the smallest pair (refused above it unless force_dt).
+// The time step the scene asks for, checked against the stability limit of the two smallest
+// particles (checked_time_step, sim/scene/scene.hpp; refused above it unless force_dt).
 double scene_time_step(const Scene& scene, double radius_min, double density);
 
 }  // namespace mm::sim

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 namespace mm::sim {
 
@@ -29,6 +30,13 @@ System::System(Particles particles, double box_length, const ContactParams& para
       if (v >= box_.length) v = 0.0;
     }
   }
+  double a1 = 0.0, a2 = 0.0;  // the two largest radii
+  for (double a : p_.radius) {
+    if (a > a1) a2 = std::exchange(a1, a);
+    else a2 = std::max(a2, a);
+  }
+  smallest_box_ = p_.size() == 1 ? 2.0 * a1 : 2.0 * (a1 + a2);
+  check_box_size(box_.length);
   list_.configure(skin, rotation);
   list_.build(p_, box_);
   evaluate_forces(true, nullptr);
@@ -55,12 +63,22 @@ void System::deform() {
   if (strain_rate_ == 0.0) return;
   const double strain = strain_rate_ * dt_;
   const double s = std::exp(strain);
+  check_box_size(box_.length * s);  // before anything moves: the state stays the last good one
   // Work on the contacts by the affine motion: each branch vector l changes by l*(s-1), so the
   // springs receive -sum f . l (s - 1), with the virial of the last force evaluation.
   deformation_work_ -= sums_.virial.trace() * (s - 1.0);
+  dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
   box_.length *= s;
   for (auto* c : {&p_.x, &p_.y, &p_.z})
     for (double& v : *c) v *= s;
+}
+
+void System::check_box_size(double length) const {
+  if (!(length >= smallest_box_))
+    throw std::runtime_error(fmt::format(
+        "at step {} the periodic box length {:.6g} is below {:.6g} = 2 (a_i + a_j) of the two largest "
+        "particles: the minimum image would miss contacts (too few particles for this volume "
+        "fraction, {:.4g})", step_, length, smallest_box_, particle_volume_ / (length * length * length)));
 }
 
 void System::kick() {
@@ -144,6 +162,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
   o.records = records;
   o.elastic_energy = measure;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
+  dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
 

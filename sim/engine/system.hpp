@@ -54,6 +54,9 @@ class System {
   double rotational_energy() const;
   // Work done on the particles by the box deformation since the start (from the contact virial).
   double deformation_work() const { return deformation_work_; }
+  // Energy dissipated since the start, summed term by term (ForceSums::dissipation): with
+  // deformation_work() it closes the budget W = dE_kin + dE_rot + dE_elastic + dissipated.
+  double dissipated_energy() const { return dissipated_energy_; }
 
  private:
   void deform();
@@ -63,6 +66,8 @@ class System {
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;
+  // Throws when the box is too small for the minimum image to see every contact.
+  void check_box_size(double length) const;
 
   Particles p_;
   PeriodicCube box_;
@@ -73,7 +78,9 @@ class System {
   std::int64_t step_ = 0;
   double strain_rate_ = 0.0;
   double particle_volume_ = 0.0;
+  double smallest_box_ = 0.0;  // 2 (a1 + a2) of the two largest particles (2 a1 when N = 1)
   double deformation_work_ = 0.0;
+  double dissipated_energy_ = 0.0;
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;

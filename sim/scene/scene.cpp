@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "sim/contact/stability_limit.hpp"
 #include "sim/scene/contact_section.hpp"
 #include "sim/scene/toml_table.hpp"
 
@@ -21,7 +22,9 @@ ParticleSpec read_particles(const toml::value& v, const std::string& scene_dir) 
   if (t.has("from")) {
     s.from = t.text("from");
     if (std::filesystem::path(s.from).is_relative()) s.from = scene_dir + "/" + s.from;
-    if (!std::filesystem::exists(s.from)) t.fail("from", fmt::format("`from` file {} does not exist", s.from));
+    std::error_code ec;  // a hostile name (too long, bad bytes) is "does not exist", not a throw
+    if (!std::filesystem::is_regular_file(s.from, ec))
+      t.fail("from", fmt::format("`from` file {} does not exist or is not a file", s.from));
     t.reject_unknown_keys();
     return s;
   }
@@ -45,6 +48,8 @@ IntegrationSpec read_integration(const toml::value& v) {
   else s.dt_over_tc = t.number_in("dt_over_tc", 0.0, 1.0, std::nullopt, true);
   s.skin = t.number_in("skin", 0.0, inf, 0.3, true);
   s.force_dt = t.boolean("force_dt", false);
+  const toml::source_location at = t.raw().at(s.dt ? "dt" : "dt_over_tc").location();
+  s.dt_location = fmt::format("{}:{}", at.file_name(), at.line());
   t.reject_unknown_keys();
   return s;
 }
@@ -111,6 +116,20 @@ double smallest_contact_time(const ContactParams& c, double radius_min, double d
   return w2 > 0 ? std::numbers::pi / std::sqrt(w2) : std::numbers::pi / std::sqrt(c.k2hat() / m_r);
 }
 
+double checked_time_step(const Scene& scene, double radius_min, double density) {
+  const IntegrationSpec& in = scene.integration;
+  const double tc = smallest_contact_time(scene.contact, radius_min, density);
+  const double dt = in.dt ? *in.dt : *in.dt_over_tc * tc;
+  const TimeStepLimit limit = time_step_limit(scene.contact, radius_min, density);
+  if (!(dt <= limit.dt_max) && !in.force_dt)
+    throw SceneError(fmt::format(
+        "{}: [integration] {} gives dt = {:.6g}, above the stability limit {:.6g} ({:.3g} of it; "
+        "{}; t_c = {:.6g}); set `force_dt = true` in [integration] to run anyway",
+        in.dt_location.empty() ? scene.path : in.dt_location, in.dt ? "`dt`" : "`dt_over_tc`", dt,
+        limit.dt_max, dt / limit.dt_max, limit.describe(), tc));
+  return dt;
+}
+
 Scene read_scene(const std::string& path) {
   const toml::value root = parse_toml_file(path);
   TomlTable top(root, fmt::format("scene file {}", path));
@@ -127,6 +146,8 @@ Scene read_scene(const std::string& path) {
     s.protocol.push_back(read_phase(protocol.as_array()[i], i));
   if (top.has("output")) s.output = read_output(top.value("output"));
   top.reject_unknown_keys();
+  // Generated particles: the smallest radius is known now (a `from` file is checked by the runner).
+  if (s.particles.from.empty()) checked_time_step(s, s.particles.radius_min, s.particles.density);
   return s;
 }
 

@@ -37,6 +37,7 @@ struct IntegrationSpec {
   std::optional<double> dt_over_tc;  // fraction of the smallest pair's contact duration
   double skin = 0.3;                 // Verlet skin (length units)
   bool force_dt = false;             // accept a dt above the stability limit
+  std::string dt_location;           // "FILE:LINE" of the dt (or dt_over_tc) key, for messages
 };
 
 struct OutputSpec {
@@ -60,5 +61,11 @@ Scene read_scene(const std::string& path);
 
 // Contact duration of the linear visco-elastic contact between the two smallest particles.
 double smallest_contact_time(const ContactParams& c, double radius_min, double density);
+
+// The time step the scene asks for, for these smallest particles. Throws SceneError naming the
+// dt key's FILE:LINE and the limit when it exceeds the stability limit (sim/contact/
+// stability_limit.hpp), unless `force_dt`. read_scene calls it for generated particles; the
+// runner calls it again once a `from` file has given the radii.
+double checked_time_step(const Scene& scene, double radius_min, double density);
 
 }  // namespace mm::sim

@@ -1,6 +1,9 @@
 #include "sim/scene/toml_table.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <fmt/format.h>
 
 namespace mm::sim {
@@ -109,14 +112,68 @@ void TomlTable::reject_unknown_keys() const {
                                "not a key of this table"));
 }
 
-toml::value parse_toml_file(const std::string& path) {
-  try {
-    return toml::parse(path);
-  } catch (const toml::syntax_error& e) {
-    throw SceneError(fmt::format("scene file {}: syntax error:\n{}", path, e.what()));
-  } catch (const std::runtime_error& e) {
-    throw SceneError(fmt::format("scene file {}: {}", path, e.what()));
+namespace {
+// toml11 parses arrays and inline tables recursively: a hostile "a = [[[[..." would overflow the
+// stack. Depth of [ and { outside strings and comments, counted before toml11 sees the text.
+std::size_t bracket_depth(const std::string& text) {
+  std::size_t depth = 0, deepest = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool triple = text.compare(i, 3, std::string(3, c)) == 0;
+      const std::string close = triple ? std::string(3, c) : std::string(1, c);
+      i += close.size();
+      while (i < text.size() && text.compare(i, close.size(), close) != 0) {
+        if (c == '"' && text[i] == '\\') ++i;  // escape in a basic string
+        else if (!triple && text[i] == '\n') break;
+        ++i;
+      }
+      i += close.size() - 1;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
   }
+  return deepest;
+}
+}  // namespace
+
+toml::value parse_toml_text(const std::string& text, const std::string& name) {
+  if (text.size() > max_scene_bytes)
+    throw SceneError(fmt::format("scene file {}: {} bytes, more than a scene file may have ({})", name,
+                                 text.size(), max_scene_bytes));
+  if (bracket_depth(text) > max_scene_nesting)
+    throw SceneError(fmt::format("scene file {}: arrays or tables nested deeper than {}", name,
+                                 max_scene_nesting));
+  try {
+    std::istringstream in(text);
+    return toml::parse(in, name);
+  } catch (const toml::syntax_error& e) {
+    throw SceneError(fmt::format("scene file {}: syntax error:\n{}", name, e.what()));
+  } catch (const toml::exception& e) {  // toml11's other errors (types, internal checks)
+    throw SceneError(fmt::format("scene file {}: {}", name, e.what()));
+  } catch (const std::runtime_error& e) {
+    throw SceneError(fmt::format("scene file {}: {}", name, e.what()));
+  }
+}
+
+toml::value parse_toml_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("scene file {}: cannot open", path));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw SceneError(fmt::format("scene file {}: cannot read", path));
+  if (static_cast<std::size_t>(size) > max_scene_bytes)
+    throw SceneError(fmt::format("scene file {}: {} bytes, more than a scene file may have ({})", path,
+                                 size, max_scene_bytes));
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), size);
+  if (!in) throw SceneError(fmt::format("scene file {}: cannot read", path));
+  return parse_toml_text(text, path);
 }
 
 }  // namespace mm::sim

@@ -50,7 +50,13 @@ class TomlTable {
   std::set<std::string> read_;
 };
 
-// Parses a scene file, turning toml11's syntax errors into SceneError.
+// Scene files are small: bigger or more deeply nested input is refused before toml11 parses it.
+inline constexpr std::size_t max_scene_bytes = 1 << 20;
+inline constexpr std::size_t max_scene_nesting = 32;
+
+// Parses a scene file, turning toml11's syntax errors (and any other failure) into SceneError.
 toml::value parse_toml_file(const std::string& path);
+// The same for text already in memory; `name` stands for the file in messages.
+toml::value parse_toml_text(const std::string& text, const std::string& name);
 
 }  // namespace mm::sim

@@ -3,10 +3,15 @@
 // out. The long libFuzzer run is documented in docs/dump-formats.md.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <fstream>
+#include <iostream>
 #include <random>
 
 #include "dump_fixtures.hpp"
+#include "tests/fuzz/bounded_run.hpp"
 #include "tests/fuzz/fuzz_dump_body.hpp"
+#include "tests/fuzz/mutator.hpp"
 
 namespace mm::coarse {
 namespace {
@@ -50,6 +55,35 @@ TEST(DumpFuzz, MutatedRealFilesOnlyGiveParseErrors) {
     }
   }
   EXPECT_EQ(runs, 60 * seeds.size());
+}
+
+// The shared mutation fuzzer (tests/fuzz/mutator.hpp: dump headers, extreme numbers, duplicated
+// and swapped lines, long runs), thousands of mutants per fixture, in a child process whose
+// address space is capped at 2 GiB: no crash, no unbounded allocation, only ParseError.
+TEST(DumpFuzz, ThousandsOfStructuredMutantsPerFixtureInABoundedProcess) {
+  test::TempDir tmp("fuzz2");
+  const std::vector<std::string> seeds = {
+      head_of(test::data("lammps/atoms.dump"), 1500),         head_of(test::data("lammps/contacts.dump"), 1500),
+      head_of(test::data("lammps/triclinic.dump"), 1500),     head_of(test::data("lammps/granular_contacts.dump"), 1500),
+      head_of(test::data("liggghts/atoms.dump"), 1500),       head_of(test::data("liggghts/label_contacts.dump"), 1500),
+      head_of(test::data("lammps/atoms.dump.gz"), 1500),      test::slurp(test::data("mercurydpm/smoke.ene")).substr(0, 1500),
+      head_of(test::data("mercurydpm/smoke.restart.gz"), 1500)};
+  const int per_seed = 1500;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string failure = mm::test::fuzz::run_bounded([&] {
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      mm::test::fuzz::Mutator mutator(7000 + k, mm::test::fuzz::dump_tokens());
+      for (int m = 0; m < per_seed; ++m) {
+        const std::string s = mutator.mutate(seeds[k]);
+        std::ofstream(tmp.dir / "failing_input", std::ios::binary) << s;  // kept if we crash
+        fuzz::run_dump_parsers(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), tmp.dir.string());
+      }
+    }
+  }, std::size_t{2} << 30);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "[dump fuzz] " << seeds.size() * per_seed << " mutants in " << seconds << " s ("
+            << seeds.size() * per_seed / seconds << " per second)\n";
+  EXPECT_EQ(failure, "") << "the failing input is " << (tmp.dir / "failing_input");
 }
 
 }  // namespace
