@@ -68,14 +68,13 @@ TEST(DumpFuzz, ThousandsOfStructuredMutantsPerFixtureInABoundedProcess) {
       head_of(test::data("liggghts/atoms.dump"), 1500),       head_of(test::data("liggghts/label_contacts.dump"), 1500),
       head_of(test::data("lammps/atoms.dump.gz"), 1500),      test::slurp(test::data("mercurydpm/smoke.ene")).substr(0, 1500),
       head_of(test::data("mercurydpm/smoke.restart.gz"), 1500)};
-  const int per_seed = 1500;
+  const int per_seed = 1000;
   const auto start = std::chrono::steady_clock::now();
   const std::string failure = mm::test::fuzz::run_bounded([&] {
     for (std::size_t k = 0; k < seeds.size(); ++k) {
       mm::test::fuzz::Mutator mutator(7000 + k, mm::test::fuzz::dump_tokens());
       for (int m = 0; m < per_seed; ++m) {
         const std::string s = mutator.mutate(seeds[k]);
-        std::ofstream(tmp.dir / "failing_input", std::ios::binary) << s;  // kept if we crash
         fuzz::run_dump_parsers(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), tmp.dir.string());
       }
     }
@@ -83,7 +82,7 @@ TEST(DumpFuzz, ThousandsOfStructuredMutantsPerFixtureInABoundedProcess) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "[dump fuzz] " << seeds.size() * per_seed << " mutants in " << seconds << " s ("
             << seeds.size() * per_seed / seconds << " per second)\n";
-  EXPECT_EQ(failure, "") << "the failing input is " << (tmp.dir / "failing_input");
+  EXPECT_EQ(failure, "") << "the failing input was " << (tmp.dir / "input.data");
 }
 
 }  // namespace

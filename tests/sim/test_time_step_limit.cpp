@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <fmt/format.h>
 #include <fstream>
 
@@ -164,4 +165,44 @@ TEST(TimeStepLimit, ThePapersTimeStepIsAFewPercentOfItsLimit) {
   RecordProperty("paper_dt_fraction_of_limit", fmt::format("{:.4f}", fraction));
   EXPECT_GT(fraction, 0.03);
   EXPECT_LT(fraction, 0.04);
+}
+
+#include "sim/engine/initial_packing.hpp"
+
+// Many-body modes: in a dense packing a light particle pressed by several neighbours vibrates
+// faster than any pair, so the pair limit is necessary, not sufficient. A frictionless elastic
+// packing squeezed to nu = 0.7 and relaxed is run 2000 steps at fractions of the pair limit:
+// undamped it blows up below the limit (stable at 0.7, E_kin x 1e3 at 0.8, x 1e4 at 1.0);
+// with Table 1's dashpot gamma_n = 1000 it stays stable up to the limit (docs/reliability.md).
+TEST(TimeStepLimit, DensePackingAgainstThePairLimit) {
+  ContactParams law;
+  law.k1_over_k = 1.0;
+  law.mu_s = law.mu_d = 0.0;
+  ParticleSpec spec;
+  spec.count = 300;
+  spec.initial_volume_fraction = 0.3;
+  InitialState init = random_packing(spec, false);
+  System prep(init.particles, init.box_length, law, 0.0037, 0.3);
+  const int squeeze = 3000;
+  prep.set_strain_rate(std::log(0.3 / 0.7) / 3.0 / (squeeze * 0.0037));
+  for (int k = 0; k < squeeze; ++k) prep.step();
+  prep.set_strain_rate(0.0);
+  for (int k = 0; k < 1000; ++k) prep.step();
+  struct Case { double gamma_n, fraction; bool stable; };
+  for (const Case c : {Case{0.0, 0.6, true}, Case{0.0, 0.9, false}, Case{1000.0, 0.98, true}}) {
+    law.gamma_n = c.gamma_n;
+    const double limit = time_step_limit(law, 0.5, 2000.0).dt_max;
+    System s(prep.particles(), prep.box().length, law, c.fraction * limit, 0.3);
+    const double e0 = s.kinetic_energy() + s.last_sums().elastic_energy;
+    double worst = 0.0;
+    for (int k = 0; k < 2000 && std::isfinite(worst); ++k) {
+      s.step();
+      const double e = s.kinetic_energy();
+      worst = std::isfinite(e) ? std::max(worst, e / e0) : INFINITY;
+    }
+    std::cout << "[dense] gamma_n " << c.gamma_n << ", dt = " << c.fraction
+              << " of the pair limit: max E_kin/E_mech(0) = " << worst << "\n";
+    if (c.stable) EXPECT_LT(worst, 2.0) << c.gamma_n << " " << c.fraction;
+    else EXPECT_FALSE(worst < 100.0) << c.gamma_n << " " << c.fraction;
+  }
 }
