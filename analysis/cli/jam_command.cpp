@@ -4,6 +4,7 @@
 #include <memory>
 #include <sstream>
 
+#include "analysis/cli/trajectory_options.hpp"
 #include "analysis/jamming/fit_report.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
 
@@ -16,6 +17,7 @@ struct JamCommandOptions {
   std::string branch = "compression";
   std::string window;  // "LO,HI"
   long phase = -1;
+  TrajectoryOptionStrings traj;
 };
 
 FitWindow parse_window(const std::string& text) {
@@ -31,6 +33,7 @@ void run_jam_command(JamCommandOptions& o) {
   o.jam.branch = parse_branch(o.branch);
   if (!o.window.empty()) o.jam.fit.window = parse_window(o.window);
   if (o.phase >= 0) o.jam.phase = o.phase;
+  o.jam.curves = macro_options(o.traj);
   const JamReport report = run_jam(o.jam);
   fmt::print("{}: {} branch (split by {}), {}: {} rows, nu {:.4f}-{:.4f}\n", o.jam.input,
              branch_name(o.jam.branch), report.split_method, report.selection, report.rows,
@@ -46,8 +49,9 @@ void add_jam_command(CLI::App& app) {
   JamOptions& j = opts->jam;
   CLI::App* sub = app.add_subcommand(
       "jam", "Jamming density phi_J from a curve P*(nu), C*(nu): onset, law fits, joint fit");
-  sub->add_option("input", j.input, "CSV with a header of column names (e.g. observables.csv)")
-      ->required()->check(CLI::ExistingFile);
+  sub->add_option("input", j.input, "CSV with a header of column names (e.g. observables.csv), or a trajectory "
+                  "(trajectory.h5, LAMMPS/LIGGGHTS/MercuryDPM dumps; see `micromacro curves`)")
+      ->required();
   sub->add_option("--out", j.out, "Output JSON with every estimator")->required();
   sub->add_option("--phi", j.phi_column, "Column of the volume fraction")->capture_default_str();
   sub->add_option("--p", j.p_column, "Column of the pressure P*")->capture_default_str();
@@ -72,6 +76,7 @@ void add_jam_command(CLI::App& app) {
       ->check(CLI::Range(0.01, 0.9))->capture_default_str();
   sub->add_option("--floor-k", j.onset.floor_k, "Noise floor = median + k * MAD")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_trajectory_options(*sub, opts->traj);
   sub->callback([opts] { run_jam_command(*opts); });
 }
 

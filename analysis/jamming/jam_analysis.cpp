@@ -26,8 +26,9 @@ JammingEstimate failed(const char* name, const char* label, std::string message)
 }
 
 // The default window's start. It begins at the onset; where the pressure law does not fit there
-// (a rounded foot below jamming, from a finite strain rate or kinetic pressure, is not the law),
-// the start steps up by 0.005 (at most 10 times); then it moves up to the pressure fit's phi_J
+// (a rounded foot below jamming, from a finite strain rate or kinetic pressure, is not the law;
+// fast frictionless compressions carry a collisional foot 0.1 wide), the start steps up by 0.005
+// while a whole window still fits in the data; then it moves up to the pressure fit's phi_J
 // while that lies inside the window, until start and phi_J agree (self-consistent: the laws hold
 // above phi_J). Returns the start and the number of moves.
 std::pair<double, int> window_anchor(const JammingCurve& curve, double onset, const FitOptions& fit) {
@@ -37,7 +38,11 @@ std::pair<double, int> window_anchor(const JammingCurve& curve, double onset, co
   double lo = onset;
   int moves = 0;
   JammingEstimate p = pressure_at(lo);
-  for (int step = 0; !p.ok && step < 10; ++step, ++moves) p = pressure_at(lo += 0.005);
+  const double last_start = curve.nu.back() - 0.5 * fit.window_width;
+  while (!p.ok && lo + 0.005 <= last_start) {
+    p = pressure_at(lo += 0.005);
+    ++moves;
+  }
   if (!p.ok) return {onset, 0};
   for (int k = 0; k < 10 && p.ok && p.phi_j > lo + 1e-4; ++k, ++moves) p = pressure_at(lo = p.phi_j);
   return {lo, moves};
@@ -186,7 +191,14 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
 JamReport run_jam(const JamOptions& options) {
   JamReport report;
   report.options = options;
-  const CsvTable table = CsvTable::read(options.input);
+  const CsvTable table = load_curve_table(options.input, options.curves);
+  if (options.p_column == "p_star" && table.has("p_star") && table.is_numeric("p_star")) {
+    const auto& ps = table.numbers("p_star");
+    if (!ps.empty() && std::none_of(ps.begin(), ps.end(), [](double v) { return std::isfinite(v); }))
+      throw std::runtime_error(fmt::format(
+          "{}: P* = P/k* needs the contact stiffness: give --k, or fit the pressure itself with --p p",
+          options.input));
+  }
   const JammingCurve curve = branch_curve(table, options, report);
   if (curve.nu.empty())
     throw std::runtime_error(fmt::format("{}: no rows on the {} branch (split by {})", options.input,

@@ -7,12 +7,14 @@
 
 #include "analysis/curves/branches.hpp"
 #include "analysis/curves/csv_table.hpp"
+#include "analysis/curves/macro_curves.hpp"
 #include "analysis/jamming/jamming_estimate.hpp"
 
 namespace mm::analysis {
 
 struct JamOptions {
-  std::string input;                 // any CSV with named columns (observables.csv)
+  std::string input;                 // any CSV with named columns (observables.csv), or a trajectory
+  MacroOptions curves;               // how a trajectory becomes a curve (analysis/curves/macro_curves.hpp)
   std::string out;                   // FIT.json; empty: write nothing
   std::string phi_column = "nu";     // volume fraction
   std::string p_column = "p_star";   // P* = P/k*

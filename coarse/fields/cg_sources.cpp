@@ -1,5 +1,7 @@
 #include "coarse/fields/cg_sources.hpp"
 
+#include "coarse/trajectory/contact_network.hpp"
+
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -33,20 +35,25 @@ void check_box(const Snapshot& s) {
     throw std::runtime_error(s.source + ": box lengths must be positive and finite");
 }
 
-// Contact counts per particle restricted to `alive`, and rattler removal as asked.
+// Rattler removal as asked; the iterative criterion is the k-core of contact_network.hpp.
 std::vector<char> remove_rattlers(std::size_t n, const std::vector<ResolvedContact>& contacts,
                                   RattlerMode mode, int min_contacts) {
   std::vector<char> alive(n, 1);
   if (mode == RattlerMode::none) return alive;
-  for (bool changed = true; changed;) {
-    std::vector<int> count(n, 0);
-    for (const auto& c : contacts)
-      if (alive[c.i] && alive[c.j]) ++count[c.i], ++count[c.j];
-    changed = false;
-    for (std::size_t p = 0; p < n; ++p)
-      if (alive[p] && count[p] < min_contacts) alive[p] = 0, changed = true;
-    if (mode == RattlerMode::once) break;
+  std::vector<std::uint32_t> ci, cj;
+  ci.reserve(contacts.size());
+  cj.reserve(contacts.size());
+  for (const auto& c : contacts) {
+    ci.push_back(static_cast<std::uint32_t>(c.i));
+    cj.push_back(static_cast<std::uint32_t>(c.j));
   }
+  if (mode == RattlerMode::iterative) {
+    const std::vector<char> rattler = iterative_rattlers(n, ci, cj, min_contacts);
+    for (std::size_t q = 0; q < n; ++q) alive[q] = !rattler[q];
+    return alive;
+  }
+  const std::vector<std::uint32_t> count = contact_counts(n, ci, cj);
+  for (std::size_t q = 0; q < n; ++q) alive[q] = static_cast<int>(count[q]) >= min_contacts;
   return alive;
 }
 

@@ -1,8 +1,12 @@
 #include "sim/engine/observables.hpp"
 
+#include <limits>
+
+#include "coarse/trajectory/contact_network.hpp"
+
 namespace mm::sim {
 
-Observables measure_observables(const System& s) {
+Observables measure_observables(const System& s, const std::vector<ContactRecord>* records) {
   Observables o;
   const Particles& p = s.particles();
   const std::size_t n = p.size();
@@ -24,18 +28,36 @@ Observables measure_observables(const System& s) {
   o.p_star = o.p / (s.params().k2hat() / (2.0 * mean_radius));
   o.contacts = s.last_sums().contacts;
   o.c = 2.0 * static_cast<double>(o.contacts) / static_cast<double>(n);
-  std::size_t m4 = 0, n4 = 0;
-  std::array<std::size_t, 7> count{};
-  for (std::uint32_t ci : s.contact_counts()) {
-    ++count[ci >= 6 ? 6 : ci];
-    if (ci >= 4) {
-      m4 += ci;
-      ++n4;
+  if (records) {
+    // One definition of every coordination measure, shared with the analysis of foreign dumps.
+    std::vector<std::uint32_t> ci, cj;
+    ci.reserve(records->size());
+    cj.reserve(records->size());
+    for (const ContactRecord& r : *records) {
+      ci.push_back(r.i);
+      cj.push_back(r.j);
     }
+    const coarse::CoordinationStats st = coarse::coordination_stats(n, ci, cj);
+    o.fraction = st.fraction;
+    o.c4_star = st.c4_star;
+    o.n4_fraction = st.n4_fraction;
+    o.c_rattler_free = st.c_rattler_free;
+    o.nonrattler_fraction = st.nonrattler_fraction;
+  } else {
+    std::size_t m4 = 0, n4 = 0;
+    std::array<std::size_t, 7> count{};
+    for (std::uint32_t ci : s.contact_counts()) {
+      ++count[ci >= 6 ? 6 : ci];
+      if (ci >= 4) {
+        m4 += ci;
+        ++n4;
+      }
+    }
+    for (int k = 0; k < 7; ++k) o.fraction[k] = static_cast<double>(count[k]) / static_cast<double>(n);
+    o.c4_star = n4 ? static_cast<double>(m4) / static_cast<double>(n4) : 0.0;
+    o.n4_fraction = static_cast<double>(n4) / static_cast<double>(n);
+    o.c_rattler_free = o.nonrattler_fraction = std::numeric_limits<double>::quiet_NaN();
   }
-  for (int k = 0; k < 7; ++k) o.fraction[k] = static_cast<double>(count[k]) / static_cast<double>(n);
-  o.c4_star = n4 ? static_cast<double>(m4) / static_cast<double>(n4) : 0.0;
-  o.n4_fraction = static_cast<double>(n4) / static_cast<double>(n);
   o.e_kin = s.kinetic_energy();
   o.e_rot = s.rotational_energy();
   o.e_elastic = s.last_sums().elastic_energy;
@@ -54,7 +76,8 @@ std::vector<std::pair<std::string, double>> observable_columns(const Observables
       c.emplace_back(std::string("sigma_") + axes[a] + axes[b],
                      o.stress_contact(a, b) + o.stress_kinetic(a, b));
   c.insert(c.end(), {{"contacts", static_cast<double>(o.contacts)}, {"c", o.c},
-                     {"c4_star", o.c4_star}, {"n4_fraction", o.n4_fraction}});
+                     {"c4_star", o.c4_star}, {"n4_fraction", o.n4_fraction},
+                     {"c_rattler_free", o.c_rattler_free}, {"nonrattler_fraction", o.nonrattler_fraction}});
   for (int k = 0; k < 6; ++k) c.emplace_back("f" + std::to_string(k), o.fraction[k]);
   c.emplace_back("f6plus", o.fraction[6]);
   c.insert(c.end(), {{"e_kin", o.e_kin}, {"e_rot", o.e_rot}, {"e_elastic", o.e_elastic},

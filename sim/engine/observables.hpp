@@ -2,7 +2,8 @@
 // Macroscopic observables of the paper (Sect. 3.1), from the last measured force evaluation:
 // stress (compressive-positive, kinetic + contact), P* = P/k* with k* = k/(2<a>), C = M/N with
 // M the number of contact ends (2 per contact), C4* = M4/N4 over particles with >= 4 contacts,
-// the fractions of particles with 0..5 and 6-or-more contacts, and energies.
+// the fractions of particles with 0..5 and 6-or-more contacts, the iteratively rattler-corrected
+// coordination (coarse/trajectory/contact_network.hpp; needs the contact records), and energies.
 #include <Eigen/Core>
 #include <array>
 #include <string>
@@ -19,11 +20,14 @@ struct Observables {
   double p = 0.0, p_star = 0.0, p_kinetic = 0.0, p_contact = 0.0;
   std::size_t contacts = 0;
   double c = 0.0, c4_star = 0.0, n4_fraction = 0.0;
+  // NaN when measured without contact records
+  double c_rattler_free = 0.0, nonrattler_fraction = 0.0;
   std::array<double, 7> fraction{};  // particles with 0, 1, ..., 5, >= 6 contacts
   double e_kin = 0.0, e_rot = 0.0, e_elastic = 0.0, w_deformation = 0.0;
 };
 
-Observables measure_observables(const System& s);
+// `records`: the contacts of the last (measured) step; null leaves the rattler-corrected values NaN.
+Observables measure_observables(const System& s, const std::vector<ContactRecord>* records = nullptr);
 
 // Column names and values in the order of observables.csv (after step, time, phase, phase_kind).
 // e_dissipated closes the balance: W_deformation - (E_mech - E_mech at the start).

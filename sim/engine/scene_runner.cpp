@@ -185,7 +185,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     trajectory.flush();
   };
   auto write_observables = [&](std::size_t phase, const std::string& kind) {
-    const Observables o = measure_observables(system);
+    const Observables o = measure_observables(system, &records);
     const auto cols = observable_columns(o, e0);
     csv.write(system, phase, kind, cols);
     auto series = cols;
@@ -215,7 +215,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       const bool last = k == plan.steps;
       const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
       const bool obs = global % obs_every == 0 || last || snap;
-      system.step(obs, snap ? &records : nullptr);
+      system.step(obs, obs ? &records : nullptr);  // records at every row: rattler-corrected C
       ++steps_done;
       if (obs) {
         const Observables o = write_observables(ph, kind);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "coarse/io/h5md_reader.hpp"
+#include "coarse/trajectory/contact_network.hpp"
 #include "csv_rows.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
@@ -101,6 +102,23 @@ TEST(ProtocolRun, PhasesReachTheirTargetsAndTheBoxFollowsTheStrainRate) {
     EXPECT_NEAR(sigma.trace() / 3.0, p_written, 1e-9 * std::abs(p_written) + 1e-9);
     EXPECT_NEAR(sigma(0, 1), std::stod(row.at("sigma_xy")), 1e-9 * std::abs(p_written) + 1e-9);
     EXPECT_EQ(static_cast<double>(last.contacts->size()), std::stod(row.at("contacts")));
+    // The rattler-corrected coordination in the CSV is the k-core of the written contact list.
+    std::map<std::int64_t, std::uint32_t> index;
+    for (std::size_t k = 0; k < last.particles.size(); ++k)
+      index[last.particles.id[k]] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint32_t> ci, cj;
+    for (std::size_t k = 0; k < last.contacts->size(); ++k) {
+      ci.push_back(index.at(last.contacts->id_i[k]));
+      cj.push_back(index.at(last.contacts->id_j[k]));
+    }
+    const auto st = mm::coarse::coordination_stats(last.particles.size(), ci, cj);
+    EXPECT_NEAR(st.c_rattler_free, std::stod(row.at("c_rattler_free")), 1e-9);
+    EXPECT_NEAR(st.nonrattler_fraction, std::stod(row.at("nonrattler_fraction")), 1e-9);
+    EXPECT_NEAR(st.c4_star, std::stod(row.at("c4_star")), 1e-9);
+    EXPECT_LE(st.nonrattler_fraction, st.n4_fraction);
+    if (st.nonrattler_fraction > 0) EXPECT_GE(st.c_rattler_free, 4.0);
+    for (const auto& r : rows)  // every row carries records now
+      EXPECT_FALSE(std::isnan(std::stod(r.at("c_rattler_free")))) << "step " << r.at("step");
   }
 }
 

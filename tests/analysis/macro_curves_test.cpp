@@ -1,0 +1,151 @@
+// The paper's curves from trajectories: from LAMMPS dumps (pressure equal to LAMMPS's own), and
+// from our trajectory.h5, both from its observables series and from its frames, equal to the
+// engine's observables.csv; `jam` on a trajectory.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "analysis/curves/macro_curves.hpp"
+#include "analysis/jamming/jam_analysis.hpp"
+#include "../common/temp_path.hpp"
+
+namespace mm::analysis {
+namespace {
+
+std::string data(const std::string& name) { return std::string(MM_TEST_DATA) + "/" + name; }
+
+std::vector<double> first_numbers(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') break;
+  std::istringstream s(line);
+  std::vector<double> v;
+  for (double x; s >> x;) v.push_back(x);
+  return v;
+}
+
+TEST(MacroCurves, LammpsDumpGivesLammpsPressureAndCounts) {
+  MacroOptions o;
+  o.read.contacts = data("lammps/granular_contacts.dump");
+  o.k = 2.0e5;
+  const CsvTable t = CsvTable::parse(macro_curve_csv(data("lammps/granular_atoms.dump"), o), "curves");
+  ASSERT_EQ(t.rows(), 1u);
+  const auto ref = first_numbers(data("lammps/granular_pressure.txt"));
+  ASSERT_GE(ref.size(), 10u);
+  const double p = (ref[1] + ref[2] + ref[3]) / 3.0, p_virial = (ref[7] + ref[8] + ref[9]) / 3.0;
+  EXPECT_NEAR(t.numbers("p")[0], p, 1e-6 * std::abs(p));
+  EXPECT_NEAR(t.numbers("p_contact")[0], p_virial, 1e-6 * std::abs(p));
+  const double contacts = t.numbers("contacts")[0];
+  EXPECT_GT(contacts, 0.0);
+  EXPECT_GT(t.numbers("c")[0], 0.0);
+  double fractions = 0.0;
+  for (const char* f : {"f0", "f1", "f2", "f3", "f4", "f5", "f6plus"}) fractions += t.numbers(f)[0];
+  EXPECT_NEAR(fractions, 1.0, 1e-12);
+  EXPECT_LE(t.numbers("nonrattler_fraction")[0], t.numbers("n4_fraction")[0]);
+  EXPECT_TRUE(std::isfinite(t.numbers("p_star")[0]));
+}
+
+TEST(MacroCurves, JamOnAForeignTrajectoryWithoutStiffnessAsksForIt) {
+  JamOptions o;
+  o.input = data("lammps/granular_atoms.dump");
+  o.curves.read.contacts = data("lammps/granular_contacts.dump");
+  try {
+    run_jam(o);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("--k"), std::string::npos) << e.what();
+  }
+}
+
+class OurTrajectory : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = test::temp_path("mm_macro_curves");
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    const auto scene = dir_ / "scene.toml";
+    std::ofstream(scene) << R"([particles]
+count = 200
+radius_min = 0.5
+radius_max = 1.5
+density = 2000.0
+seed = 3
+initial_volume_fraction = 0.5
+[contact]
+k = 1.5e5
+k1_over_k = 0.666
+kc_over_k = 1.0
+phi_f = 0.05
+gamma_n = 1000.0
+kt_over_k = 0.2866
+mu_s = 0.5
+mu_d = 0.5
+gammat_over_gamma = 0.2
+gammab_over_gamma = 0.15
+gammabr_over_gamma = 0.03
+[integration]
+dt = 0.0037
+[[protocol]]
+kind = "compress"
+to = 0.68
+duration = 40.0
+[output]
+observables_every = 200
+snapshots_every = 2000
+contacts = true
+)";
+    const std::string cmd = std::string(MM_BINARY) + " run " + scene.string() + " --out " +
+                            (dir_ / "run").string() + " --quiet > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  static std::filesystem::path dir_;
+};
+std::filesystem::path OurTrajectory::dir_;
+
+TEST_F(OurTrajectory, ObservablesSeriesEqualObservablesCsv) {
+  const CsvTable csv = CsvTable::read((dir_ / "run/observables.csv").string());
+  const CsvTable h5 = load_curve_table((dir_ / "run/trajectory.h5").string(), MacroOptions{});
+  ASSERT_EQ(h5.rows(), csv.rows());
+  for (const char* col : {"step", "nu", "p_star", "c4_star", "c_rattler_free", "f4"})
+    for (std::size_t r = 0; r < csv.rows(); ++r)
+      EXPECT_NEAR(h5.numbers(col)[r], csv.numbers(col)[r], 1e-9 * (1 + std::abs(csv.numbers(col)[r])))
+          << col << " row " << r;
+}
+
+TEST_F(OurTrajectory, FramesGiveTheObservablesOfTheirStep) {
+  const CsvTable csv = CsvTable::read((dir_ / "run/observables.csv").string());
+  MacroOptions o;
+  o.use_observables = false;
+  o.k = 1.5e5;
+  const CsvTable frames = load_curve_table((dir_ / "run/trajectory.h5").string(), o);
+  ASSERT_GE(frames.rows(), 3u);
+  std::size_t matched = 0;
+  for (std::size_t f = 0; f < frames.rows(); ++f)
+    for (std::size_t r = 0; r < csv.rows(); ++r) {
+      if (csv.numbers("step")[r] != frames.numbers("step")[f]) continue;
+      ++matched;
+      for (const char* col : {"nu", "p", "p_star", "contacts", "c4_star", "c_rattler_free",
+                              "nonrattler_fraction", "f0", "f6plus"})
+        EXPECT_NEAR(frames.numbers(col)[f], csv.numbers(col)[r],
+                    1e-9 * (1 + std::abs(csv.numbers(col)[r])))
+            << col << " step " << csv.numbers("step")[r];
+    }
+  EXPECT_EQ(matched, frames.rows());
+}
+
+TEST_F(OurTrajectory, JamReadsTheTrajectoryDirectly) {
+  JamOptions o;
+  o.input = (dir_ / "run/trajectory.h5").string();
+  o.method = "onset";
+  const JamReport r = run_jam(o);
+  EXPECT_GT(r.rows, 10);
+  EXPECT_EQ(r.split_method, "d(nu)");
+}
+
+}  // namespace
+}  // namespace mm::analysis
