@@ -8,6 +8,7 @@ rows per unit of volume fraction, then run with `micromacro run`, then fitted wi
 can be stopped and started again.
 
   python3 analysis/scripts/paper_sweep.py --rate 10 --out runs/sweep-r10
+  python3 analysis/scripts/paper_sweep.py --rate 20 --count 1000 --kc 0,20 --out out/sweep
   python3 analysis/scripts/paper_sweep.py --rate 30 --scene data/scenes/sweep/paper_mu0.5_kc20.0.toml \
       --out runs/rate
 """
@@ -21,8 +22,9 @@ import time
 root = pathlib.Path(__file__).resolve().parents[2]
 
 
-def scaled_scene(text: str, rate: float) -> str:
-    """The scene with durations / rate and output intervals / rate (rounded, at least 1)."""
+def scaled_scene(text: str, rate: float, count=None) -> str:
+    """The scene with durations / rate, output intervals / rate (rounded, at least 1), and
+    optionally another particle count."""
     def scale_duration(m):
         return f"{m.group(1)}{float(m.group(2)) / rate!r}"
 
@@ -31,6 +33,10 @@ def scaled_scene(text: str, rate: float) -> str:
 
     text = re.sub(r"^(duration\s*=\s*)([0-9.eE+-]+)", scale_duration, text, flags=re.M)
     text = re.sub(r"^((?:observables|snapshots)_every\s*=\s*)([0-9]+)", scale_every, text, flags=re.M)
+    if count:
+        text, n = re.subn(r"^count\s*=\s*[0-9]+", f"count = {count}", text, flags=re.M)
+        if n != 1:
+            raise SystemExit("the scene has no single `count = N` line to change")
     return f"# written by analysis/scripts/paper_sweep.py at {rate}x the paper's strain rate\n" + text
 
 
@@ -39,23 +45,37 @@ def main() -> int:
     ap.add_argument("--rate", type=float, required=True, help="multiple of the paper's strain rate")
     ap.add_argument("--out", required=True, help="folder for one sub-folder per scene")
     ap.add_argument("--scene", action="append", help="scene file(s); default: data/scenes/sweep/*.toml")
+    ap.add_argument("--count", type=int, help="particle count (default: the scene's)")
+    ap.add_argument("--kc", help="only these kc/k, comma-separated (default: all)")
+    ap.add_argument("--mu", help="only these mu, comma-separated (default: all)")
     ap.add_argument("--binary", default=str(root / "build" / "micromacro"))
     args = ap.parse_args()
 
     scenes = [pathlib.Path(s) for s in args.scene] if args.scene else sorted(
         (root / "data" / "scenes" / "sweep").glob("paper_mu*.toml"))
+    def wanted(scene):
+        m = re.match(r"paper_mu([0-9.]+)_kc([0-9.]+)$", scene.stem)
+        if not m:
+            return True
+        ok_mu = not args.mu or float(m[1]) in {float(x) for x in args.mu.split(",")}
+        ok_kc = not args.kc or float(m[2]) in {float(x) for x in args.kc.split(",")}
+        return ok_mu and ok_kc
+
+    scenes = [s for s in scenes if wanted(s)]
+    if not scenes:
+        raise SystemExit("no scene left after --kc/--mu")
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rate_tag = f"r{args.rate:g}"
     for scene in scenes:
-        name = f"{scene.stem}_{rate_tag}"
+        name = f"{scene.stem}_n{args.count}_{rate_tag}" if args.count else f"{scene.stem}_{rate_tag}"
         run_dir = out / name
         fit = run_dir / "fit.json"
         if fit.exists():
             print(f"{name}: done already", flush=True)
             continue
         scene_file = out / f"{name}.toml"
-        scene_file.write_text(scaled_scene(scene.read_text(), args.rate))
+        scene_file.write_text(scaled_scene(scene.read_text(), args.rate, args.count))
         start = time.time()
         subprocess.run([args.binary, "run", str(scene_file), "--out", str(run_dir), "--overwrite", "--quiet"],
                        check=True)
