@@ -116,7 +116,9 @@ TEST(ProtocolRun, PhasesReachTheirTargetsAndTheBoxFollowsTheStrainRate) {
     EXPECT_NEAR(st.nonrattler_fraction, std::stod(row.at("nonrattler_fraction")), 1e-9);
     EXPECT_NEAR(st.c4_star, std::stod(row.at("c4_star")), 1e-9);
     EXPECT_LE(st.nonrattler_fraction, st.n4_fraction);
-    if (st.nonrattler_fraction > 0) EXPECT_GE(st.c_rattler_free, 4.0);
+    if (st.nonrattler_fraction > 0) {
+      EXPECT_GE(st.c_rattler_free, 4.0);
+    }
     for (const auto& r : rows)  // every row carries records now
       EXPECT_FALSE(std::isnan(std::stod(r.at("c_rattler_free")))) << "step " << r.at("step");
   }
