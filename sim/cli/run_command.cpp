@@ -11,7 +11,7 @@ namespace mm::sim {
 namespace {
 struct RunCommandOptions {
   std::string scene, out;
-  bool overwrite = false, quiet = false;
+  bool overwrite = false, quiet = false, resume = false;
 };
 }  // namespace
 
@@ -19,18 +19,24 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunCommandOptions>();
   CLI::App* sub = app.add_subcommand("run", "Run a scene file's protocol (DEM)");
   sub->add_option("scene", o->scene, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
-  sub->add_option("--out", o->out, "Output folder: observables.csv, trajectory.h5")->required();
+  sub->add_option("--out", o->out, "Output folder: observables.csv, trajectory.h5, checkpoint.mmck")->required();
   sub->add_flag("--overwrite", o->overwrite, "Replace an earlier run's results in --out");
+  sub->add_flag("--resume", o->resume,
+                "Continue the run in --out from its checkpoint.mmck (same scene; bit-identical results)");
   sub->add_flag("--quiet", o->quiet, "No progress line");
   sub->callback([o] {
     const Scene scene = read_scene(o->scene);
-    const RunSummary s = run_scene(scene, {o->out, o->overwrite, !o->quiet});
+    RunOptions options{o->out, o->overwrite, !o->quiet};
+    options.resume = o->resume;
+    const RunSummary s = run_scene(scene, options);
+    if (s.resumed_from_step >= 0) fmt::print("{}: resumed from the checkpoint at step {}\n", o->scene, s.resumed_from_step);
     fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds\n",
                o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
                s.final_volume_fraction, s.neighbor_builds);
     if (s.interrupted)
-      throw std::runtime_error(fmt::format("stopped by a signal; the results up to step {} are in {}",
-                                           s.steps, o->out));
+      throw std::runtime_error(fmt::format("stopped by a signal; the results up to step {} are in {}, "
+                                           "continue with --resume",
+                                           s.final_step, o->out));
   });
 }
 

@@ -33,6 +33,8 @@ class NeighborList {
   std::vector<std::uint8_t> sliding;  // Coulomb state of frictional contacts
 
  private:
+  friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the list
+
   void collect_candidates(const Particles& p, const PeriodicCube& box);
   void transfer_history();
 

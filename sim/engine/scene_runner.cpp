@@ -9,9 +9,11 @@
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "coarse/io/h5md_writer.hpp"
+#include "sim/engine/checkpoint.hpp"
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/observables.hpp"
 #include "sim/engine/system.hpp"
@@ -76,6 +78,34 @@ class ObservablesCsv {
   explicit ObservablesCsv(const std::string& path) : path_(path), out_(path) {
     if (!out_) throw std::runtime_error(fmt::format("{}: cannot write", path));
   }
+  // Continues a file cut back to what it held at a checkpoint: `bytes` long, ending with the row
+  // of `last_step`, `rows` rows after the header.
+  static ObservablesCsv resume(const std::string& path, const OutputPosition& at) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    if (ec || size < at.csv_bytes || at.csv_bytes == 0)
+      throw std::runtime_error(fmt::format("{}: {} bytes, but the checkpoint was written when it had "
+                                           "{}: not this run's file", path, ec ? 0 : size, at.csv_bytes));
+    std::ifstream in(path, std::ios::binary);
+    const std::uint64_t tail = std::min<std::uint64_t>(at.csv_bytes, 1 << 16);
+    std::string last(tail, '\0');
+    in.seekg(static_cast<std::streamoff>(at.csv_bytes - tail));
+    in.read(last.data(), static_cast<std::streamsize>(tail));
+    const std::string want = fmt::format("{},", at.csv_last_step);
+    const std::size_t line = last.size() >= 2 ? last.rfind('\n', last.size() - 2) : std::string::npos;
+    if (!in || last.back() != '\n' || last.compare(line == std::string::npos ? 0 : line + 1, want.size(), want) != 0)
+      throw std::runtime_error(fmt::format("{}: the row at the checkpoint's length is not step {}: "
+                                           "not this run's file", path, at.csv_last_step));
+    in.close();
+    fs::resize_file(path, at.csv_bytes);
+    ObservablesCsv csv(path, std::ios::in | std::ios::out | std::ios::binary);
+    csv.out_.seekp(0, std::ios::end);
+    csv.header_ = true;
+    csv.rows_ = at.csv_rows;
+    csv.last_step_ = at.csv_last_step;
+    return csv;
+  }
   void write(const System& s, std::size_t phase, const std::string& kind,
              const std::vector<std::pair<std::string, double>>& cols) {
     if (!header_) {
@@ -89,13 +119,40 @@ class ObservablesCsv {
     out_ << '\n';
     out_.flush();
     if (!out_) throw std::runtime_error(fmt::format("{}: write failed", path_));
+    ++rows_;
+    last_step_ = s.step_count();
   }
+  // Where the file stands (everything written is flushed).
+  OutputPosition position() {
+    OutputPosition at;
+    at.csv_bytes = static_cast<std::uint64_t>(out_.tellp());
+    at.csv_rows = rows_;
+    at.csv_last_step = last_step_;
+    return at;
+  }
+  const std::string& path() const { return path_; }
 
  private:
+  ObservablesCsv(const std::string& path, std::ios::openmode mode) : path_(path), out_(path, mode) {
+    if (!out_) throw std::runtime_error(fmt::format("{}: cannot write", path));
+  }
   std::string path_;
   std::ofstream out_;
   bool header_ = false;
+  std::uint64_t rows_ = 0;
+  std::int64_t last_step_ = -1;
 };
+
+// Data written with write() is safe from a killed process; fsync makes it safe from a crash of
+// the machine too, so a checkpoint never refers to output that could be lost.
+void sync_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(fmt::format("{}: cannot fsync before the checkpoint", path.string()));
+  }
+  ::close(fd);
+}
 
 class Progress {
  public:
@@ -146,13 +203,26 @@ double scene_time_step(const Scene& scene, double radius_min, double density) {
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(options.out_dir);
-  fs::create_directories(dir);
   const fs::path csv_path = dir / "observables.csv", h5_path = dir / "trajectory.h5";
-  if (!options.overwrite)
+  const fs::path checkpoint_path = dir / "checkpoint.mmck";
+  if (options.resume) {
+    if (options.overwrite)
+      throw std::runtime_error("--resume and --overwrite together: resume continues the run in --out, "
+                               "--overwrite starts it afresh; choose one");
+    if (!fs::exists(checkpoint_path))
+      throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", checkpoint_path.string()));
     for (const fs::path& f : {csv_path, h5_path})
+      if (!fs::exists(f))
+        throw std::runtime_error(fmt::format("{} is missing: cannot resume the run in {}", f.string(),
+                                             dir.string()));
+  }
+  fs::create_directories(dir);
+  if (!options.overwrite && !options.resume)
+    for (const fs::path& f : {csv_path, h5_path, checkpoint_path})
       if (fs::exists(f))
         throw std::runtime_error(fmt::format("{} exists: refusing to overwrite an earlier run "
-                                             "(use --overwrite, or another --out)", f.string()));
+                                             "(use --overwrite, --resume, or another --out)", f.string()));
+  if (options.overwrite) fs::remove(checkpoint_path);  // never resume into a stale checkpoint
 
   const bool rotation = scene.contact.frictional();
   InitialState init = scene.particles.from.empty()
@@ -166,24 +236,41 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   }
   const double dt = scene_time_step(scene, radius_min, density);
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin);
+  RunCheckpoint checkpoint;
+  checkpoint.scene_fingerprint = scene_fingerprint(scene);
+  RunSummary summary;
+  if (options.resume) {
+    restore_checkpoint(checkpoint_path, scene, system, checkpoint);
+    summary.resumed_from_step = system.step_count();
+  }
 
   coarse::H5mdWriterOptions wopt;
   wopt.overwrite = options.overwrite;
   wopt.write_velocity = scene.output.velocities;
   wopt.write_angular_velocity = scene.output.velocities && rotation;
   wopt.write_contacts = scene.output.contacts;
-  coarse::H5mdWriter trajectory(h5_path.string(), wopt);
-  ObservablesCsv csv(csv_path.string());
+  coarse::H5mdWriter trajectory = options.resume
+                                      ? coarse::H5mdWriter::resume(h5_path.string(), system.step_count(), wopt)
+                                      : coarse::H5mdWriter(h5_path.string(), wopt);
+  if (options.resume && trajectory.frames_written() != checkpoint.output.frames)
+    throw std::runtime_error(fmt::format(
+        "{}: {} frames up to step {}, but the checkpoint was written after frame {} (step {}): not "
+        "this run's trajectory, or frames flushed before the checkpoint were lost", h5_path.string(),
+        trajectory.frames_written(), system.step_count(), checkpoint.output.frames,
+        checkpoint.output.last_frame_step));
+  ObservablesCsv csv = options.resume ? ObservablesCsv::resume(csv_path.string(), checkpoint.output)
+                                      : ObservablesCsv(csv_path.string());
   Progress progress(options.progress);
 
-  const Observables first = measure_observables(system);
-  const double e0 = first.e_kin + first.e_rot + first.e_elastic;
   std::vector<ContactRecord> records;
+  std::int64_t last_frame_step = checkpoint.output.last_frame_step;
   auto write_snapshot = [&] {
     trajectory.append(export_snapshot(system, scene.output.contacts ? &records : nullptr,
                                       scene.output.velocities));
     trajectory.flush();
+    last_frame_step = system.step_count();
   };
+  double e0 = checkpoint.initial_mechanical_energy;
   auto write_observables = [&](std::size_t phase, const std::string& kind) {
     const Observables o = measure_observables(system);
     const auto cols = observable_columns(o, e0);
@@ -193,10 +280,32 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     trajectory.append_observables(system.step_count(), system.time(), series);
     return o;
   };
-  // The initial state: one measured evaluation with records.
-  system.step(true, &records);
-  write_observables(0, scene.protocol.front().name());
-  write_snapshot();
+  // Outputs first (flushed, fsynced), then the checkpoint that refers to them.
+  auto write_checkpoint_at = [&](const ProtocolPosition& next) {
+    const auto t0 = Clock::now();
+    trajectory.flush();
+    sync_file(csv_path);
+    sync_file(h5_path);
+    checkpoint.position = next;
+    checkpoint.output = csv.position();
+    checkpoint.output.frames = trajectory.frames_written();
+    checkpoint.output.last_frame_step = last_frame_step;
+    summary.checkpoint_bytes = write_checkpoint(checkpoint_path, system, checkpoint);
+    ++summary.checkpoints;
+    summary.checkpoint_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  ProtocolPosition at;
+  if (options.resume) {
+    at = checkpoint.position;
+  } else {
+    // The initial state: one measured evaluation with records.
+    const Observables first = measure_observables(system);
+    e0 = checkpoint.initial_mechanical_energy = first.e_kin + first.e_rot + first.e_elastic;
+    system.step(true, &records);
+    write_observables(0, scene.protocol.front().name());
+    write_snapshot();
+    write_checkpoint_at(at);
+  }
 
   const StopSignals signals;
   bool interrupted = false;
@@ -204,13 +313,18 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   std::int64_t steps_done = 0;
   const std::int64_t obs_every = scene.output.observables_every;
   const std::int64_t snap_every = scene.output.snapshots_every;
-  for (std::size_t ph = 0; ph < scene.protocol.size() && !interrupted; ++ph) {
+  const std::int64_t checkpoint_every = scene.output.checkpoint_every;
+  for (std::size_t ph = at.phase; ph < scene.protocol.size() && !interrupted; ++ph) {
     const Phase& phase = scene.protocol[ph];
-    const PhasePlan plan = plan_phase(phase, system);
+    // A phase under way goes on with its plan; a new one plans from the state, as in a fresh run.
+    const bool under_way = ph == at.phase && at.k > 1;
+    PhasePlan plan;
+    if (under_way) plan = {at.plan_steps, at.plan_strain_rate};
+    else plan = plan_phase(phase, system);
     system.set_strain_rate(plan.strain_rate);
     const std::string kind = phase.name();
     double p_star = 0.0;
-    for (std::int64_t k = 1; k <= plan.steps; ++k) {
+    for (std::int64_t k = under_way ? at.k : 1; k <= plan.steps; ++k) {
       const std::int64_t global = system.step_count() + 1;
       const bool last = k == plan.steps;
       const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
@@ -235,9 +349,15 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         }
       }
       if (snap) write_snapshot();
+      const ProtocolPosition next =
+          last ? ProtocolPosition{ph + 1, 1, 0, 0.0} : ProtocolPosition{ph, k + 1, plan.steps, plan.strain_rate};
+      if (checkpoint_every > 0 && global % checkpoint_every == 0 && !last) write_checkpoint_at(next);
       progress.update(system, kind, k, plan.steps, p_star, steps_done);
-      if (stop_requested) {
+      if (stop_requested || global == options.stop_at_step) {
         interrupted = true;
+        // The checkpoint is the state after this step; the final snapshot below (one more
+        // measured step) is for the reader of an interrupted run, and a resume drops it.
+        write_checkpoint_at(next);
         if (!snap) {  // the state at the stop, complete with contacts
           system.step(true, &records);
           ++steps_done;
@@ -247,12 +367,13 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         break;
       }
     }
+    if (!interrupted) write_checkpoint_at({ph + 1, 1, 0, 0.0});
   }
   system.set_strain_rate(0.0);
   progress.finish();
   trajectory.close();
-  RunSummary summary;
   summary.steps = steps_done;
+  summary.final_step = system.step_count();
   summary.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.final_volume_fraction = system.volume_fraction();
   summary.neighbor_builds = system.neighbor_list().builds();

@@ -1,5 +1,6 @@
 #pragma once
-// Runs a scene's protocol and writes DIR/observables.csv and DIR/trajectory.h5 (H5MD).
+// Runs a scene's protocol and writes DIR/observables.csv, DIR/trajectory.h5 (H5MD) and
+// DIR/checkpoint.mmck (docs/checkpoints.md), or continues such a run from its checkpoint.
 #include <string>
 
 #include "sim/scene/scene.hpp"
@@ -10,14 +11,21 @@ struct RunOptions {
   std::string out_dir;
   bool overwrite = false;  // otherwise an existing run's results are never replaced
   bool progress = true;    // progress line on stderr
+  bool resume = false;     // continue from DIR/checkpoint.mmck (bit-identical to an uninterrupted run)
+  std::int64_t stop_at_step = 0;  // > 0: stop after this step as on SIGTERM (tests, scripts)
 };
 
 struct RunSummary {
-  std::int64_t steps = 0;
+  std::int64_t steps = 0;       // steps taken by this call
+  std::int64_t final_step = 0;  // the system's step count at the end
   double wall_seconds = 0.0;
   double final_volume_fraction = 0.0;
   std::size_t neighbor_builds = 0;
   bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a final snapshot
+  std::int64_t resumed_from_step = -1;  // the checkpoint's step, or -1 for a fresh run
+  std::size_t checkpoints = 0;          // checkpoints written, their total time, the last one's size
+  double checkpoint_seconds = 0.0;
+  std::size_t checkpoint_bytes = 0;
 };
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options);

@@ -56,6 +56,8 @@ class System {
   double deformation_work() const { return deformation_work_; }
 
  private:
+  friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
+
   void deform();
   void kick();
   void drift();

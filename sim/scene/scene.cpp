@@ -88,6 +88,7 @@ OutputSpec read_output(const toml::value& v) {
   s.snapshots_every = t.integer_in("snapshots_every", 0, big, 0);
   s.contacts = t.boolean("contacts", true);
   s.velocities = t.boolean("velocities", true);
+  s.checkpoint_every = t.integer_in("checkpoint_every", 0, big, 100000);
   t.reject_unknown_keys();
   return s;
 }

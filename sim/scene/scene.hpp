@@ -44,6 +44,7 @@ struct OutputSpec {
   std::int64_t snapshots_every = 0;       // steps; 0: first and last only
   bool contacts = true;                   // per-contact data in snapshots
   bool velocities = true;
+  std::int64_t checkpoint_every = 100000; // steps; 0: only at phase ends and on SIGINT/SIGTERM
 };
 
 struct Scene {

@@ -1,0 +1,216 @@
+// No lost data: a run stopped (library API, SIGTERM path) or killed with SIGKILL at random moments
+// and resumed from its checkpoint ends with exactly the files of an uninterrupted run; damaged
+// checkpoints, checkpoints of another scene and misuse of --resume are refused clearly.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "checkpoint_test_util.hpp"
+#include "coarse/io/h5md_reader.hpp"
+#include "csv_rows.hpp"
+#include "sim/engine/checkpoint_file.hpp"
+#include "sim/engine/scene_runner.hpp"
+#include "sim/scene/scene.hpp"
+#include "../common/temp_path.hpp"
+
+using namespace mm::sim;
+namespace fs = std::filesystem;
+using mm::sim::test::expect_same_run;
+using mm::sim::test::file_text;
+using mm::sim::test::scene_text;
+using mm::sim::test::write_text;
+
+namespace {
+
+struct TempDir {
+  fs::path dir;
+  explicit TempDir(const std::string& name) : dir(mm::test::temp_path(name)) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDir() { fs::remove_all(dir); }
+};
+
+RunOptions quiet(const fs::path& dir) { return {dir.string(), false, false}; }
+
+// Step of the last row of each phase in a finished run's observables.csv.
+std::vector<std::int64_t> phase_ends(const fs::path& dir) {
+  std::vector<std::int64_t> ends;
+  for (const auto& r : test::read_csv_rows((dir / "observables.csv").string())) {
+    const std::size_t ph = std::stoul(r.at("phase"));
+    if (ends.size() <= ph) ends.resize(ph + 1);
+    ends[ph] = std::stoll(r.at("step"));
+  }
+  return ends;
+}
+
+std::string error_of(const Scene& scene, const RunOptions& options) {
+  try {
+    run_scene(scene, options);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+// (a) and (d): stops at awkward moments (mid-phase between outputs, on an output + snapshot +
+// checkpoint step, at the last step of a phase, in the last phase), each resumed; a stale
+// checkpoint.tmp is in the way once. Frictional and frictionless, plastic and adhesive.
+TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
+  for (double mu : {0.0, 0.5}) {
+    SCOPED_TRACE(mu);
+    const TempDir tmp("mm_ckpt_stop");
+    write_text(tmp.dir / "scene.toml", scene_text(mu, 200, 20.0, 600));
+    const Scene scene = read_scene((tmp.dir / "scene.toml").string());
+    const fs::path ref = tmp.dir / "ref", run = tmp.dir / "run";
+    const RunSummary whole = run_scene(scene, quiet(ref));
+    EXPECT_FALSE(whole.interrupted);
+    const auto ends = phase_ends(ref);
+    ASSERT_EQ(ends.size(), 3u);
+    const std::vector<std::int64_t> stops = {2345, 3000, ends[0], ends[1] + 77};
+    std::int64_t resumed_from = -1;
+    for (std::size_t i = 0; i <= stops.size(); ++i) {
+      RunOptions o = quiet(run);
+      o.resume = i > 0;
+      o.stop_at_step = i < stops.size() ? stops[i] : 0;
+      if (i == 2) write_text(run / "checkpoint.tmp", "half-written garbage from a killed write");
+      const RunSummary s = run_scene(scene, o);
+      EXPECT_EQ(s.resumed_from_step, resumed_from);
+      EXPECT_EQ(s.interrupted, i < stops.size());
+      if (i == 2) {
+        EXPECT_FALSE(fs::exists(run / "checkpoint.tmp"));  // replaced by a real write
+      }
+      if (i < stops.size()) resumed_from = stops[i];
+    }
+    expect_same_run(ref, run);
+  }
+}
+
+// (b): the real program killed with SIGKILL at random moments (fixed seed), resumed each time.
+// After each kill trajectory.h5 opens and holds every frame of its last flush, each equal to the
+// uninterrupted run's frame, and the checkpoint it leaves is resumable.
+TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun) {
+  const TempDir tmp("mm_ckpt_kill");
+  const fs::path scene = tmp.dir / "scene.toml", ref = tmp.dir / "ref", run = tmp.dir / "run";
+  write_text(scene, scene_text(0.5, 250, 50.0, 500));
+  ASSERT_EQ(test::run_program(scene, ref), 0) << file_text(ref.string() + ".log");
+  const mm::coarse::H5mdReader ref_reader((ref / "trajectory.h5").string());
+  const std::vector<std::int64_t> ref_steps = ref_reader.steps();
+
+  std::mt19937 rng(20261213);
+  std::uniform_int_distribution<int> delay_ms(150, 700);
+  int kills = 0, resumes = 0;
+  bool finished = false;
+  for (int attempt = 0; attempt < 4 && !finished; ++attempt) {
+    const bool resume = fs::exists(run / "checkpoint.mmck");
+    resumes += resume;
+    const pid_t child = test::start_run(scene, run, resume ? "--resume" : (attempt ? "--overwrite" : nullptr));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (WIFEXITED(status)) {  // ended before the kill
+      ASSERT_EQ(WEXITSTATUS(status), 0) << file_text(run.string() + ".log");
+      finished = true;
+      break;
+    }
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    ++kills;
+    if (!fs::exists(run / "checkpoint.mmck")) continue;  // killed while starting: nothing to check
+    // The checkpoint's frames were flushed before it was written: all of them must be there.
+    const CheckpointReader checkpoint(run / "checkpoint.mmck");
+    const auto frames_at_checkpoint = checkpoint.scalar<std::uint64_t>("output.frames");
+    const mm::coarse::H5mdReader reader((run / "trajectory.h5").string());
+    EXPECT_GE(reader.frame_count(), frames_at_checkpoint);
+    ASSERT_LE(reader.frame_count(), ref_steps.size());
+    for (std::size_t f = 0; f < reader.frame_count(); ++f) {
+      const mm::coarse::Snapshot a = reader.read_frame(f), b = ref_reader.read_frame(f);
+      EXPECT_EQ(a.step, b.step);
+      EXPECT_TRUE(a.particles.position == b.particles.position) << "frame " << f;
+      ASSERT_TRUE(a.contacts && b.contacts);
+      EXPECT_TRUE(a.contacts->force == b.contacts->force) << "frame " << f;
+    }
+  }
+  if (!finished) {
+    const bool resume = fs::exists(run / "checkpoint.mmck");
+    resumes += resume;
+    ASSERT_EQ(test::run_program(scene, run, resume ? "--resume" : "--overwrite"), 0)
+        << file_text(run.string() + ".log");
+  }
+  EXPECT_GE(kills, 3);
+  EXPECT_GE(resumes, 3);
+  const std::string log = file_text(run.string() + ".log");
+  EXPECT_NE(log.find("resumed from the checkpoint at step"), std::string::npos) << log;
+  expect_same_run(ref, run);
+}
+
+// (c): what a resume refuses, with messages that name the file and the reason; nothing is changed.
+TEST(CheckpointResume, DamagedForeignOrMissingCheckpointsAreRefusedClearly) {
+  const TempDir tmp("mm_ckpt_bad");
+  write_text(tmp.dir / "scene.toml", scene_text(0.5, 200, 20.0, 600));
+  write_text(tmp.dir / "other.toml", scene_text(0.5, 200, 20.0, 600, 8));  // another seed
+  const Scene scene = read_scene((tmp.dir / "scene.toml").string());
+  const Scene other = read_scene((tmp.dir / "other.toml").string());
+  const fs::path run = tmp.dir / "run", ck = run / "checkpoint.mmck";
+  RunOptions first = quiet(run);
+  first.stop_at_step = 400;
+  ASSERT_TRUE(run_scene(scene, first).interrupted);
+  const std::string good = file_text(ck), csv = file_text(run / "observables.csv");
+  RunOptions resume = quiet(run);
+  resume.resume = true;
+  resume.stop_at_step = 401;
+
+  auto expect_refused = [&](const std::string& content, const std::string& what, const Scene& s) {
+    write_text(ck, content);
+    const std::string e = error_of(s, resume);
+    EXPECT_NE(e.find(ck.string()), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    EXPECT_EQ(file_text(run / "observables.csv"), csv);  // untouched
+  };
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x10;
+  expect_refused(flipped, "corrupt checkpoint (payload checksum", scene);
+  expect_refused(good.substr(0, good.size() - 1000), "truncated checkpoint", scene);
+  expect_refused(good.substr(0, 20), "truncated checkpoint", scene);
+  expect_refused("garbage that is not a checkpoint at all, but long enough", "not a micromacro checkpoint", scene);
+  expect_refused(good, "checkpoint of another scene", other);
+
+  write_text(ck, good);  // the good one still resumes
+  EXPECT_TRUE(run_scene(scene, resume).interrupted);
+
+  fs::remove(ck);
+  EXPECT_EQ(error_of(scene, resume), ck.string() + ": no checkpoint to resume from");
+  RunOptions both = resume;
+  both.overwrite = true;
+  EXPECT_NE(error_of(scene, both).find("--resume and --overwrite together"), std::string::npos);
+  write_text(ck, good);
+  EXPECT_NE(error_of(scene, quiet(run)).find("refusing to overwrite"), std::string::npos);
+
+  // The program reports the same, and fails.
+  const fs::path cli = tmp.dir / "cli";
+  EXPECT_NE(test::run_program(tmp.dir / "scene.toml", cli, "--resume"), 0);
+  const std::string log = file_text(cli.string() + ".log");
+  EXPECT_NE(log.find((cli / "checkpoint.mmck").string() + ": no checkpoint to resume from"), std::string::npos) << log;
+}
+
+TEST(CheckpointResume, CheckpointEveryIsAStepCountWithADefault) {
+  const TempDir tmp("mm_ckpt_key");
+  const std::string text = scene_text(0.0, 10, 1.0, 0);
+  write_text(tmp.dir / "a.toml", text);
+  EXPECT_EQ(read_scene((tmp.dir / "a.toml").string()).output.checkpoint_every, 0);
+  std::string without = text.substr(0, text.find("checkpoint_every"));
+  write_text(tmp.dir / "b.toml", without);
+  EXPECT_EQ(read_scene((tmp.dir / "b.toml").string()).output.checkpoint_every, 100000);
+  write_text(tmp.dir / "c.toml", without + "checkpoint_every = -5\n");
+  try {
+    read_scene((tmp.dir / "c.toml").string());
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint_every"), std::string::npos) << e.what();
+  }
+}
