@@ -8,6 +8,8 @@
 #include <random>
 #include <thread>
 
+#include <fmt/ranges.h>
+
 #include "checkpoint_test_util.hpp"
 #include "coarse/io/h5md_reader.hpp"
 #include "csv_rows.hpp"
@@ -98,19 +100,23 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   const TempDir tmp("mm_ckpt_kill");
   const fs::path scene = tmp.dir / "scene.toml", ref = tmp.dir / "ref", run = tmp.dir / "run";
   write_text(scene, scene_text(0.5, 250, 50.0, 500));
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(test::run_program(scene, ref), 0) << file_text(ref.string() + ".log");
+  const double whole_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const mm::coarse::H5mdReader ref_reader((ref / "trajectory.h5").string());
   const std::vector<std::int64_t> ref_steps = ref_reader.steps();
 
+  // Kill times scale with this machine's speed: four kills within about one whole run's time.
   std::mt19937 rng(20261213);
-  std::uniform_int_distribution<int> delay_ms(150, 700);
+  std::uniform_real_distribution<double> delay_ms(0.08 * whole_ms, 0.25 * whole_ms);
   int kills = 0, resumes = 0;
+  std::vector<std::int64_t> checkpoint_steps;
   bool finished = false;
   for (int attempt = 0; attempt < 4 && !finished; ++attempt) {
     const bool resume = fs::exists(run / "checkpoint.mmck");
     resumes += resume;
     const pid_t child = test::start_run(scene, run, resume ? "--resume" : (attempt ? "--overwrite" : nullptr));
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1000 * delay_ms(rng))));
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
@@ -125,6 +131,7 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
     // The checkpoint's frames were flushed before it was written: all of them must be there.
     const CheckpointReader checkpoint(run / "checkpoint.mmck");
     const auto frames_at_checkpoint = checkpoint.scalar<std::uint64_t>("output.frames");
+    checkpoint_steps.push_back(checkpoint.scalar<std::int64_t>("system.step"));
     const mm::coarse::H5mdReader reader((run / "trajectory.h5").string());
     EXPECT_GE(reader.frame_count(), frames_at_checkpoint);
     ASSERT_LE(reader.frame_count(), ref_steps.size());
@@ -146,6 +153,10 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   EXPECT_GE(resumes, 3);
   const std::string log = file_text(run.string() + ".log");
   EXPECT_NE(log.find("resumed from the checkpoint at step"), std::string::npos) << log;
+  // Every kill left a later checkpoint than the one before: the kills landed at distinct moments.
+  for (std::size_t i = 1; i < checkpoint_steps.size(); ++i)
+    EXPECT_GT(checkpoint_steps[i], checkpoint_steps[i - 1]) << "kill " << i;
+  RecordProperty("checkpoint_steps_after_kills", fmt::format("{}", fmt::join(checkpoint_steps, " ")));
   expect_same_run(ref, run);
 }
 
