@@ -33,6 +33,9 @@ void add_run_command(CLI::App& app) {
     fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds\n",
                o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
                s.final_volume_fraction, s.neighbor_builds);
+    if (s.checkpoints > 0)
+      fmt::print("{}: {} checkpoints, {:.2f} MB each, {:.1f} ms per write (outputs flushed and fsynced)\n",
+                 o->scene, s.checkpoints, s.checkpoint_bytes / 1e6, 1e3 * s.checkpoint_seconds / s.checkpoints);
     if (s.interrupted)
       throw std::runtime_error(fmt::format("stopped by a signal; the results up to step {} are in {}, "
                                            "continue with --resume",

@@ -168,6 +168,7 @@ std::size_t write_checkpoint(const std::filesystem::path& file, const System& sy
   w.put("run.plan_steps", run.position.plan_steps);
   w.put("run.plan_strain_rate", run.position.plan_strain_rate);
   w.put("run.initial_mechanical_energy", run.initial_mechanical_energy);
+  w.put("run.threads", static_cast<std::int64_t>(run.threads));
   w.put("output.csv_bytes", run.output.csv_bytes);
   w.put("output.csv_last_step", run.output.csv_last_step);
   w.put("output.csv_rows", run.output.csv_rows);
@@ -192,6 +193,7 @@ void restore_checkpoint(const std::filesystem::path& file, const Scene& scene, S
   run.position.plan_steps = r.scalar<std::int64_t>("run.plan_steps");
   run.position.plan_strain_rate = r.scalar<double>("run.plan_strain_rate");
   run.initial_mechanical_energy = r.scalar<double>("run.initial_mechanical_energy");
+  run.threads = static_cast<std::int32_t>(r.scalar<std::int64_t>("run.threads"));
   if (run.position.phase > scene.protocol.size() || run.position.k < 1)
     r.fail(fmt::format("checkpoint stands at phase {} step {}, outside the scene's {} phases",
                        run.position.phase, run.position.k, scene.protocol.size()));

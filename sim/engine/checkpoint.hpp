@@ -33,6 +33,7 @@ struct RunCheckpoint {
   ProtocolPosition position;
   OutputPosition output;
   double initial_mechanical_energy = 0.0;  // E_mech of the first row, for e_dissipated
+  std::int32_t threads = 1;                // OpenMP threads of the run (they fix the sum order)
 };
 
 // 64-bit fingerprint of what a run depends on: the scene file's bytes when scene.path names a

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <numbers>
+#include <omp.h>
 #include <stdexcept>
 #include <fcntl.h>
 #include <unistd.h>
@@ -205,6 +206,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const fs::path dir(options.out_dir);
   const fs::path csv_path = dir / "observables.csv", h5_path = dir / "trajectory.h5";
   const fs::path checkpoint_path = dir / "checkpoint.mmck";
+  // From the start: a signal while setting up stops the run after its first step, checkpointed.
+  const StopSignals signals;
   if (options.resume) {
     if (options.overwrite)
       throw std::runtime_error("--resume and --overwrite together: resume continues the run in --out, "
@@ -238,10 +241,16 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin);
   RunCheckpoint checkpoint;
   checkpoint.scene_fingerprint = scene_fingerprint(scene);
+  checkpoint.threads = omp_get_max_threads();
   RunSummary summary;
   if (options.resume) {
     restore_checkpoint(checkpoint_path, scene, system, checkpoint);
     summary.resumed_from_step = system.step_count();
+    if (checkpoint.threads != omp_get_max_threads())
+      std::fprintf(stderr, "warning: %s was written by a run with %d OpenMP threads, this one has %d: "
+                   "with >= 2000 particles the force sums are then added in another order and the "
+                   "continuation differs at round-off level (set OMP_NUM_THREADS=%d for bit-identity)\n",
+                   checkpoint_path.c_str(), checkpoint.threads, omp_get_max_threads(), checkpoint.threads);
   }
 
   coarse::H5mdWriterOptions wopt;
@@ -307,7 +316,6 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     write_checkpoint_at(at);
   }
 
-  const StopSignals signals;
   bool interrupted = false;
   const auto start = Clock::now();
   std::int64_t steps_done = 0;

@@ -93,7 +93,8 @@ TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
   }
 }
 
-// (b): the real program killed with SIGKILL at random moments (fixed seed), resumed each time.
+// (b): the real program killed with SIGKILL at random moments (fixed seed; once SIGTERM instead),
+// resumed each time.
 // After each kill trajectory.h5 opens and holds every frame of its last flush, each equal to the
 // uninterrupted run's frame, and the checkpoint it leaves is resumable.
 TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun) {
@@ -117,15 +118,21 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
     resumes += resume;
     const pid_t child = test::start_run(scene, run, resume ? "--resume" : (attempt ? "--overwrite" : nullptr));
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1000 * delay_ms(rng))));
-    kill(child, SIGKILL);
+    const bool term = attempt == 1;  // once SIGTERM: a clean stop, checkpointed, exit code 1
+    kill(child, term ? SIGTERM : SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
-    if (WIFEXITED(status)) {  // ended before the kill
+    if (term) {
+      ASSERT_TRUE(WIFEXITED(status));
+      ASSERT_EQ(WEXITSTATUS(status), 1) << file_text(run.string() + ".log");
+      EXPECT_NE(file_text(run.string() + ".log").find("stopped by a signal"), std::string::npos);
+    } else if (WIFEXITED(status)) {  // ended before the kill
       ASSERT_EQ(WEXITSTATUS(status), 0) << file_text(run.string() + ".log");
       finished = true;
       break;
+    } else {
+      ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     }
-    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     ++kills;
     if (!fs::exists(run / "checkpoint.mmck")) continue;  // killed while starting: nothing to check
     // The checkpoint's frames were flushed before it was written: all of them must be there.
@@ -135,7 +142,12 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
     const mm::coarse::H5mdReader reader((run / "trajectory.h5").string());
     EXPECT_GE(reader.frame_count(), frames_at_checkpoint);
     ASSERT_LE(reader.frame_count(), ref_steps.size());
-    for (std::size_t f = 0; f < reader.frame_count(); ++f) {
+    // After SIGTERM the last frame may be the stop's own (one step after the checkpoint; a
+    // resume drops it); every other frame is the uninterrupted run's.
+    std::size_t same = reader.frame_count();
+    if (term && reader.read_frame(same - 1, false).step == checkpoint_steps.back() + 1) --same;
+    EXPECT_GE(same, frames_at_checkpoint);
+    for (std::size_t f = 0; f < same; ++f) {
       const mm::coarse::Snapshot a = reader.read_frame(f), b = ref_reader.read_frame(f);
       EXPECT_EQ(a.step, b.step);
       EXPECT_TRUE(a.particles.position == b.particles.position) << "frame " << f;
