@@ -154,6 +154,14 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
       ASSERT_TRUE(a.contacts && b.contacts);
       EXPECT_TRUE(a.contacts->force == b.contacts->force) << "frame " << f;
     }
+    // The flushed observable rows: at least the checkpoint's, each the uninterrupted run's.
+    const auto p = reader.read_observable("p"), p_ref = ref_reader.read_observable("p");
+    EXPECT_GE(p.step.size(), checkpoint.scalar<std::uint64_t>("output.csv_rows"));
+    for (std::size_t r = 0; r < p.step.size() && r < p_ref.step.size(); ++r)
+      if (p.step[r] <= checkpoint_steps.back()) {
+        EXPECT_EQ(p.step[r], p_ref.step[r]);
+        EXPECT_EQ(p.value[r], p_ref.value[r]);
+      }
   }
   if (!finished) {
     const bool resume = fs::exists(run / "checkpoint.mmck");
