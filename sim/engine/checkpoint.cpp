@@ -42,6 +42,16 @@ std::string canonical_text(const Scene& s) {
   return t;
 }
 
+// Every per-particle double array, by field name (const or not, for saving and restoring).
+template <class P> auto particle_arrays(P& p) {
+  using Array = decltype(&p.x);
+  return std::vector<std::pair<std::string, Array>>{
+      {"x", &p.x},   {"y", &p.y},   {"z", &p.z},   {"vx", &p.vx}, {"vy", &p.vy}, {"vz", &p.vz},
+      {"fx", &p.fx}, {"fy", &p.fy}, {"fz", &p.fz}, {"wx", &p.wx}, {"wy", &p.wy}, {"wz", &p.wz},
+      {"tx", &p.tx}, {"ty", &p.ty}, {"tz", &p.tz}, {"radius", &p.radius}, {"mass", &p.mass},
+      {"inv_mass", &p.inv_mass}, {"inv_inertia", &p.inv_inertia}};
+}
+
 }  // namespace
 
 std::uint64_t scene_fingerprint(const Scene& scene) {
@@ -74,7 +84,7 @@ class CheckpointAccess {
     w.put("system.contact_counts", s.counts_);
     w.put("particles.count", static_cast<std::uint64_t>(p.size()));
     w.put("particles.id", p.id);
-    for (const auto& [name, v] : particle_arrays(const_cast<Particles&>(p))) w.put("particles." + name, *v);
+    for (const auto& [name, v] : particle_arrays(p)) w.put("particles." + name, *v);
     const NeighborList& l = s.list_;
     w.put("list.skin", l.skin_);
     w.put("list.with_spring", static_cast<std::uint8_t>(l.with_spring_));
@@ -149,13 +159,6 @@ class CheckpointAccess {
  private:
   static bool is_rotation_array(const std::string& name) {
     return name[0] == 'w' || name[0] == 't' || name == "inv_inertia";
-  }
-  static std::vector<std::pair<std::string, std::vector<double>*>> particle_arrays(Particles& p) {
-    return {{"x", &p.x},   {"y", &p.y},   {"z", &p.z},   {"vx", &p.vx}, {"vy", &p.vy},
-            {"vz", &p.vz}, {"fx", &p.fx}, {"fy", &p.fy}, {"fz", &p.fz}, {"wx", &p.wx},
-            {"wy", &p.wy}, {"wz", &p.wz}, {"tx", &p.tx}, {"ty", &p.ty}, {"tz", &p.tz},
-            {"radius", &p.radius}, {"mass", &p.mass}, {"inv_mass", &p.inv_mass},
-            {"inv_inertia", &p.inv_inertia}};
   }
 };
 
