@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <fcntl.h>
 #include <numbers>
 #include <omp.h>
 #include <stdexcept>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include "coarse/io/h5md_writer.hpp"
@@ -79,8 +79,8 @@ class ObservablesCsv {
   explicit ObservablesCsv(const std::string& path) : path_(path), out_(path) {
     if (!out_) throw std::runtime_error(fmt::format("{}: cannot write", path));
   }
-  // Continues a file cut back to what it held at a checkpoint: `bytes` long, ending with the row
-  // of `last_step`, `rows` rows after the header.
+  // Continues the file cut back to what it held at a checkpoint (at.csv_bytes long), after
+  // checking that its row there is the checkpoint's last (at.csv_last_step).
   static ObservablesCsv resume(const std::string& path, const OutputPosition& at) {
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -131,8 +131,6 @@ class ObservablesCsv {
     at.csv_last_step = last_step_;
     return at;
   }
-  const std::string& path() const { return path_; }
-
  private:
   ObservablesCsv(const std::string& path, std::ios::openmode mode) : path_(path), out_(path, mode) {
     if (!out_) throw std::runtime_error(fmt::format("{}: cannot write", path));
