@@ -59,6 +59,8 @@ class System {
   double dissipated_energy() const { return dissipated_energy_; }
 
  private:
+  friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
+
   void deform();
   void kick();
   void drift();
