@@ -68,7 +68,11 @@ TEST(DumpFuzz, ThousandsOfStructuredMutantsPerFixtureInABoundedProcess) {
       head_of(test::data("liggghts/atoms.dump"), 1500),       head_of(test::data("liggghts/label_contacts.dump"), 1500),
       head_of(test::data("lammps/atoms.dump.gz"), 1500),      test::slurp(test::data("mercurydpm/smoke.ene")).substr(0, 1500),
       head_of(test::data("mercurydpm/smoke.restart.gz"), 1500)};
+#ifdef MM_UNDER_ASAN
+  const int per_seed = 250;  // instrumented parsers are slow; the full count ran clean once
+#else
   const int per_seed = 1000;
+#endif
   const auto start = std::chrono::steady_clock::now();
   const std::string failure = mm::test::fuzz::run_bounded([&] {
     for (std::size_t k = 0; k < seeds.size(); ++k) {

@@ -35,7 +35,11 @@ TEST(SceneFuzz, MutantsOfEveryShippedSceneParseOrGiveASceneError) {
   ASSERT_GE(seeds.size(), 4u);
   const auto dir = mm::test::temp_path("mm_scene_fuzz");
   std::filesystem::create_directories(dir);
+#ifdef MM_UNDER_ASAN
+  const int per_seed = 500;  // toml11 is ~50x slower instrumented; the full count ran clean once
+#else
   const int per_seed = 2000;
+#endif
   const auto start = std::chrono::steady_clock::now();
   const std::string failure = mm::test::fuzz::run_bounded([&] {
     std::size_t parsed = 0, total = 0;
