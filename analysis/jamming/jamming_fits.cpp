@@ -272,7 +272,36 @@ JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow windo
   };
   at_edge = fill_common(e, problem, fit, {"phi_J", "C0", "C1", "beta"}, window, bootstrap, seed,
                         map, accept);
-  return e;
+  if (e.ok || at_edge) return e;
+  // The free exponent can run away (beta -> 0 with C0 -> -inf, C1 -> +inf: a logarithm fits a
+  // rate-rounded curve better than any power). Then fit with beta fixed at 1/2, the square-root
+  // law of frictionless jamming (O'Hern et al. 2003; Goncu et al. 2010 find beta near 0.5), and say so.
+  const std::string free_failure = e.message;
+  constexpr double kBeta = 0.5;
+  LeastSquaresProblem fixed = problem;
+  fixed.model = [&d, map](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+    f.resize(static_cast<Eigen::Index>(d.nu.size()));
+    Eigen::MatrixXd full;
+    if (jac) full.setZero(static_cast<Eigen::Index>(d.nu.size()), 4);
+    const double law[4] = {map.phi(p[0]), p[1], p[2], kBeta};
+    evaluate_law<CoordinationLaw>(d.nu, law, kIdentityColumns, 0, f, jac ? &full : nullptr);
+    if (jac) {
+      *jac = full.leftCols(3);
+      jac->col(0) *= map.dphi_du(p[0]);
+    }
+  };
+  const LeastSquaresFit fixed_fit = least_squares(fixed, u_start.head(3));
+  const auto accept_fixed = [window, map](const Eigen::VectorXd& p) {
+    return plausible_phi(map.phi(p[0]), window);
+  };
+  JammingEstimate f = e;
+  f.parameters.clear();
+  at_edge = fill_common(f, fixed, fixed_fit, {"phi_J", "C0", "C1"}, window, bootstrap, seed, map,
+                        accept_fixed);
+  if (!f.ok) return e;  // report the free fit's failure
+  f.parameters.push_back({"beta", kBeta, 0.0});  // fixed: no uncertainty
+  f.message += fmt::format("; beta fixed at {} (the free-exponent fit failed: {})", kBeta, free_failure);
+  return f;
 }
 
 JammingEstimate fit_joint_once(const JammingCurve& curve, FitWindow window,

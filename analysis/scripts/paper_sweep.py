@@ -5,7 +5,7 @@ Each scene of data/scenes/sweep/ (or any scene given with --scene) is rewritten 
 phase duration divided by RATE and the output intervals scaled to keep the same number of
 rows per unit of volume fraction, then run with `micromacro run`, then fitted with
 `micromacro jam`. Runs that already finished (a fit.json exists) are skipped, so the script
-can be stopped and started again.
+can be stopped and started again; a run stopped midway continues from its checkpoint.
 
   python3 analysis/scripts/paper_sweep.py --rate 10 --out runs/sweep-r10
   python3 analysis/scripts/paper_sweep.py --rate 20 --count 1000 --kc 0,20 --out out/sweep
@@ -77,8 +77,10 @@ def main() -> int:
         scene_file = out / f"{name}.toml"
         scene_file.write_text(scaled_scene(scene.read_text(), args.rate, args.count))
         start = time.time()
-        subprocess.run([args.binary, "run", str(scene_file), "--out", str(run_dir), "--overwrite", "--quiet"],
-                       check=True)
+        # An interrupted run continues from its checkpoint (the rewritten scene has the same bytes).
+        resume = (run_dir / "checkpoint.mmck").exists()
+        subprocess.run([args.binary, "run", str(scene_file), "--out", str(run_dir),
+                        "--resume" if resume else "--overwrite", "--quiet"], check=True)
         wall = time.time() - start
         subprocess.run([args.binary, "jam", str(run_dir / "observables.csv"), "--out", str(fit)], check=True)
         (run_dir / "wall_seconds.txt").write_text(f"{wall:.1f}\n")
