@@ -37,7 +37,9 @@ void BM_Step(benchmark::State& state) {
 BENCHMARK(BM_Step)
     ->ArgNames({"N", "friction", "plastic"})
     ->Args({5000, 0, 0})->Args({5000, 0, 1})->Args({5000, 1, 0})->Args({5000, 1, 1})
-    ->Args({50000, 1, 1})
+    // cost per particle-step against N (issue 7: flat within 25 % from 1e3 to 1e6)
+    ->Args({1000, 1, 1})->Args({20000, 1, 1})->Args({50000, 1, 1})->Args({200000, 1, 1})
+    ->Args({1000000, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
