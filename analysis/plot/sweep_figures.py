@@ -32,7 +32,8 @@ def runs_in(folder):
     out = []
     for d in sorted(pathlib.Path(folder).iterdir()):
         m = NAME.match(d.name)
-        if d.is_dir() and m and (d / "observables.csv").exists():
+        # finished runs only (a running one has no fit.json yet)
+        if d.is_dir() and m and (d / "observables.csv").exists() and (d / "fit.json").exists():
             out.append({"dir": d, "mu": float(m["mu"]), "kc": float(m["kc"]), "rate": float(m["rate"])})
     return out
 
@@ -52,7 +53,10 @@ def branch(rows, kind, column):
         return [], []
     span = lambda rs: max(float(r["nu"]) for r in rs) - min(float(r["nu"]) for r in rs)
     rs = max(phases.values(), key=span)
-    return [float(r["nu"]) for r in rs], [float(r[column]) for r in rs]
+    nan = float("nan")
+    # C4* is undefined (written as 0) while no particle has 4 contacts: leave a gap, not a drop to 0.
+    undefined = lambda r: column == "c4_star" and float(r.get("n4_fraction", 1)) == 0.0
+    return [float(r["nu"]) for r in rs], [nan if undefined(r) else float(r[column]) for r in rs]
 
 
 def estimator(run, name):
@@ -71,12 +75,12 @@ def colours(values):
     return {v: cmap(k / max(1, len(vs) - 1)) for k, v in enumerate(vs)}
 
 
-def curve_figure(runs, column, ylabel, zoom, png, title):
+def curve_figure(runs, column, ylabel, zoom, png, title, inset_at=(0.12, 0.45, 0.42, 0.5), legend="lower right"):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
     for ax, mu in zip(axes, (0.0, 0.5)):
         sel = sorted((r for r in runs if r["mu"] == mu), key=lambda r: r["kc"])
         col = colours([r["kc"] for r in sel])
-        inset = ax.inset_axes([0.12, 0.45, 0.42, 0.5]) if zoom else None
+        inset = ax.inset_axes(list(inset_at)) if zoom else None
         for r in sel:
             rows = read_rows(r["dir"] / "observables.csv")
             for kind, style in (("compress", "-"), ("decompress", "--")):
@@ -94,7 +98,7 @@ def curve_figure(runs, column, ylabel, zoom, png, title):
         ax.set_xlabel(r"volume fraction $\nu$")
         ax.set_ylabel(ylabel)
         ax.set_title(rf"$\mu$ = {mu:g}" + (f" ({title})" if title else ""))
-        ax.legend(loc="lower right", fontsize=7)
+        ax.legend(loc=legend, fontsize=7)
     fig.tight_layout()
     fig.savefig(png, dpi=130)
     plt.close(fig)
@@ -201,7 +205,8 @@ def main():
     zoom_p = {0.0: ((0.60, 0.70), (0.0, 0.01)), 0.5: ((0.54, 0.64), (0.0, 0.01))}
     zoom_c = {0.0: ((0.60, 0.70), (3.5, 7.0)), 0.5: ((0.54, 0.64), (3.5, 6.0))}
     curve_figure(runs, "p_star", r"$P^*$", zoom_p, out / "fig3_pressure.png", "")
-    curve_figure(runs, "c4_star", r"$C_4^*$", zoom_c, out / "fig4_coordination.png", "")
+    curve_figure(runs, "c4_star", r"$C_4^*$", zoom_c, out / "fig4_coordination.png", "",
+                 inset_at=(0.5, 0.08, 0.47, 0.45), legend="upper left")
     fractions_figure(runs, out / "fig2_fractions.png")
     phi_figure(runs, out / "phiJ_vs_kc.png")
     print("## sweep")
