@@ -34,6 +34,8 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   const TangentialLaw tangential(params);
   const double k2hat = params.k2hat();
   const double arm_shift = params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0;
+  // Local accumulators: `sums` could alias the history arrays, which would force a store per pair.
+  double dissipation = 0.0, viscous_virial = 0.0;
 
   for (std::size_t i = row_begin; i < row_end; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ai = p.radius[i];
@@ -70,15 +72,15 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         dmax = dmax_before;
         f_hys = law.force(delta, dmax);
         list.delta_max[k] = dmax;
-        if (dmax != dmax_before) sums.dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
+        if (dmax != dmax_before) dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
         if (o.elastic_energy) sums.elastic_energy += law.elastic_energy(delta, dmax);
       } else {
         f_hys = k2hat * delta;
         if (o.elastic_energy) sums.elastic_energy += 0.5 * k2hat * delta * delta;
       }
       const double f_n = f_hys - gamma_n * vn;
-      sums.dissipation += gamma_n * vn * vn * o.dt;
-      sums.viscous_virial -= gamma_n * vn * r;
+      dissipation += gamma_n * vn * vn * o.dt;
+      viscous_virial -= gamma_n * vn * r;
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
       if constexpr (Friction) {
@@ -90,7 +92,7 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         bool sliding = list.sliding[k];
         const TangentialResult tr = tangential_force(tangential, spring, sliding, nrm, v_t, o.dt, f_n, delta);
         f_t = tr.force;
-        sums.dissipation += tangential.gamma_t * v_t.squaredNorm() * o.dt + tr.slip_dissipation;
+        dissipation += tangential.gamma_t * v_t.squaredNorm() * o.dt + tr.slip_dissipation;
         list.sliding[k] = sliding;
         list.xi_x[k] = spring.x();
         list.xi_y[k] = spring.y();
@@ -136,6 +138,8 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       out.tz[i] += tzi;
     }
   }
+  sums.dissipation += dissipation;
+  sums.viscous_virial += viscous_virial;
 }
 
 // Splits the rows so that every thread gets about the same number of list entries.
