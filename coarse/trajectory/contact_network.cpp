@@ -56,13 +56,11 @@ std::vector<char> iterative_rattlers(std::size_t n, std::span<const std::uint32_
   return removed;
 }
 
-CoordinationStats coordination_stats(std::size_t n, std::span<const std::uint32_t> i,
-                                     std::span<const std::uint32_t> j, int min_contacts) {
+CoordinationStats count_statistics(std::span<const std::uint32_t> count, std::size_t contacts) {
   CoordinationStats s;
-  s.particles = n;
-  s.contacts = i.size();
-  if (n == 0) return s;
-  const std::vector<std::uint32_t> count = contact_counts(n, i, j);
+  s.particles = count.size();
+  s.contacts = contacts;
+  if (count.empty()) return s;
   std::size_t m4 = 0, n4 = 0;
   std::array<std::size_t, 7> by_count{};
   for (std::uint32_t k : count) {
@@ -72,17 +70,28 @@ CoordinationStats coordination_stats(std::size_t n, std::span<const std::uint32_
       ++n4;
     }
   }
-  const auto N = static_cast<double>(n);
+  const auto N = static_cast<double>(count.size());
   for (int k = 0; k < 7; ++k) s.fraction[k] = static_cast<double>(by_count[k]) / N;
-  s.c = 2.0 * static_cast<double>(i.size()) / N;
+  s.c = 2.0 * static_cast<double>(contacts) / N;
   s.c4_star = n4 ? static_cast<double>(m4) / static_cast<double>(n4) : 0.0;
   s.n4_fraction = static_cast<double>(n4) / N;
+  return s;
+}
+
+CoordinationStats coordination_stats(std::size_t n, std::span<const std::uint32_t> i,
+                                     std::span<const std::uint32_t> j, int min_contacts) {
+  if (n == 0) {
+    CoordinationStats s;
+    s.contacts = i.size();
+    return s;
+  }
+  CoordinationStats s = count_statistics(contact_counts(n, i, j), i.size());
   const std::vector<char> rattler = iterative_rattlers(n, i, j, min_contacts);
   std::size_t kept = 0, kept_contacts = 0;
   for (std::size_t p = 0; p < n; ++p) kept += rattler[p] ? 0 : 1;
   for (std::size_t c = 0; c < i.size(); ++c) kept_contacts += (rattler[i[c]] || rattler[j[c]]) ? 0 : 1;
   s.c_rattler_free = kept ? 2.0 * static_cast<double>(kept_contacts) / static_cast<double>(kept) : 0.0;
-  s.nonrattler_fraction = static_cast<double>(kept) / N;
+  s.nonrattler_fraction = static_cast<double>(kept) / static_cast<double>(n);
   return s;
 }
 

@@ -32,6 +32,10 @@ std::vector<std::uint32_t> contact_counts(std::size_t n, std::span<const std::ui
 std::vector<char> iterative_rattlers(std::size_t n, std::span<const std::uint32_t> i,
                                      std::span<const std::uint32_t> j, int min_contacts = 4);
 
+// C, C4*, N4/N and the fractions from per-particle contact counts alone (the rattler-corrected
+// fields stay 0: they need the pairs).
+CoordinationStats count_statistics(std::span<const std::uint32_t> count, std::size_t contacts);
+
 CoordinationStats coordination_stats(std::size_t n, std::span<const std::uint32_t> i,
                                      std::span<const std::uint32_t> j, int min_contacts = 4);
 

@@ -28,8 +28,10 @@ Observables measure_observables(const System& s, const std::vector<ContactRecord
   o.p_star = o.p / (s.params().k2hat() / (2.0 * mean_radius));
   o.contacts = s.last_sums().contacts;
   o.c = 2.0 * static_cast<double>(o.contacts) / static_cast<double>(n);
+  // One definition of every coordination measure, shared with the analysis of foreign dumps;
+  // without the contact records only the count-based ones.
+  coarse::CoordinationStats st;
   if (records) {
-    // One definition of every coordination measure, shared with the analysis of foreign dumps.
     std::vector<std::uint32_t> ci, cj;
     ci.reserve(records->size());
     cj.reserve(records->size());
@@ -37,27 +39,16 @@ Observables measure_observables(const System& s, const std::vector<ContactRecord
       ci.push_back(r.i);
       cj.push_back(r.j);
     }
-    const coarse::CoordinationStats st = coarse::coordination_stats(n, ci, cj);
-    o.fraction = st.fraction;
-    o.c4_star = st.c4_star;
-    o.n4_fraction = st.n4_fraction;
-    o.c_rattler_free = st.c_rattler_free;
-    o.nonrattler_fraction = st.nonrattler_fraction;
+    st = coarse::coordination_stats(n, ci, cj);
   } else {
-    std::size_t m4 = 0, n4 = 0;
-    std::array<std::size_t, 7> count{};
-    for (std::uint32_t ci : s.contact_counts()) {
-      ++count[ci >= 6 ? 6 : ci];
-      if (ci >= 4) {
-        m4 += ci;
-        ++n4;
-      }
-    }
-    for (int k = 0; k < 7; ++k) o.fraction[k] = static_cast<double>(count[k]) / static_cast<double>(n);
-    o.c4_star = n4 ? static_cast<double>(m4) / static_cast<double>(n4) : 0.0;
-    o.n4_fraction = static_cast<double>(n4) / static_cast<double>(n);
-    o.c_rattler_free = o.nonrattler_fraction = std::numeric_limits<double>::quiet_NaN();
+    st = coarse::count_statistics(s.contact_counts(), o.contacts);
+    st.c_rattler_free = st.nonrattler_fraction = std::numeric_limits<double>::quiet_NaN();
   }
+  o.fraction = st.fraction;
+  o.c4_star = st.c4_star;
+  o.n4_fraction = st.n4_fraction;
+  o.c_rattler_free = st.c_rattler_free;
+  o.nonrattler_fraction = st.nonrattler_fraction;
   o.e_kin = s.kinetic_energy();
   o.e_rot = s.rotational_energy();
   o.e_elastic = s.last_sums().elastic_energy;
