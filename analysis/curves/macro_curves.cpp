@@ -1,13 +1,12 @@
 #include "analysis/curves/macro_curves.hpp"
 
-#include <Eigen/Core>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
-#include <numbers>
 #include <stdexcept>
 #include <unordered_map>
 
+#include "coarse/fields/box_average.hpp"
 #include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/trajectory_reader.hpp"
 #include "coarse/trajectory/contact_network.hpp"
@@ -76,28 +75,22 @@ const std::vector<std::string>& macro_curve_columns() {
 }
 
 std::vector<double> macro_row(const coarse::Snapshot& s, const MacroOptions& o) {
-  const auto& P = s.particles;
-  const std::size_t n = P.size();
-  if (s.box.triclinic())
-    throw std::runtime_error(fmt::format("{}: triclinic boxes are not supported by the curves", s.source));
-  const double V = s.box.volume();
-  if (!(V > 0)) throw std::runtime_error(fmt::format("{}: box volume {} is not positive", s.source, V));
   if (!s.contacts)
     throw std::runtime_error(fmt::format(
         "{}: no contacts in this frame: the curves need a contact list (a LAMMPS/LIGGGHTS dump "
         "local, MercuryDPM .fstat, or our trajectory.h5 with contacts)", s.source));
-  double solid = 0.0, mean_radius = 0.0;
-  for (double a : P.radius) {
-    solid += 4.0 / 3.0 * std::numbers::pi * a * a * a;
-    mean_radius += a;
-  }
+  // nu and the stress as `cg --global` gives them; the kinetic part is LAMMPS's sum m v v.
+  const coarse::BoxAverage box = coarse::box_average(s, {.subtract_mean_velocity = false});
+  const auto& P = s.particles;
+  const std::size_t n = P.size();
+  double mean_radius = 0.0;
+  for (double a : P.radius) mean_radius += a;
   mean_radius /= n ? static_cast<double>(n) : 1.0;
   const coarse::Contacts& c = *s.contacts;
   std::unordered_map<std::int64_t, std::uint32_t> index;
   index.reserve(n);
   for (std::size_t k = 0; k < n; ++k) index.emplace(P.id[k], static_cast<std::uint32_t>(k));
   std::vector<std::uint32_t> ci(c.size()), cj(c.size());
-  double virial = 0.0;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const auto a = index.find(c.id_i[k]), b = index.find(c.id_j[k]);
     if (a == index.end() || b == index.end())
@@ -105,19 +98,13 @@ std::vector<double> macro_row(const coarse::Snapshot& s, const MacroOptions& o) 
                                            "the frame", s.source, k, c.id_i[k], c.id_j[k]));
     ci[k] = a->second;
     cj[k] = b->second;
-    const coarse::Vec3 l = c.branch.size() == c.size()
-                               ? c.branch[k]
-                               : s.box.minimum_image(P.position[a->second] - P.position[b->second]);
-    virial += c.force[k].dot(l);
   }
-  double kinetic = 0.0;
-  if (P.has_velocity())
-    for (std::size_t k = 0; k < n; ++k) kinetic += P.mass[k] * P.velocity[k].squaredNorm();
-  const double p_contact = virial / (3.0 * V), p_kinetic = P.has_velocity() ? kinetic / (3.0 * V) : kNaN;
-  const double p = p_contact + (P.has_velocity() ? p_kinetic : 0.0);
+  const double p_contact = box.contact_stress.trace() / 3.0;
+  const double p_kinetic = P.has_velocity() ? box.kinetic_stress.trace() / 3.0 : kNaN;
+  const double p = box.stress.trace() / 3.0;
   const double k_star = o.k / (2.0 * mean_radius);
   const coarse::CoordinationStats st = coarse::coordination_stats(n, ci, cj, o.min_contacts);
-  std::vector<double> row = {static_cast<double>(s.step), s.time, solid / V, p, p / k_star,
+  std::vector<double> row = {static_cast<double>(s.step), s.time, box.volume_fraction, p, p / k_star,
                              p_kinetic, p_contact, static_cast<double>(c.size()), st.c, st.c4_star,
                              st.n4_fraction, st.c_rattler_free, st.nonrattler_fraction};
   row.insert(row.end(), st.fraction.begin(), st.fraction.end());
