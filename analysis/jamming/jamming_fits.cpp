@@ -239,6 +239,26 @@ JammingEstimate fit_pressure_law(const JammingCurve& curve, FitWindow window, do
 
 namespace {
 
+// The coordination law on the window's points in the parameters (u, C0, C1, beta), phi_J = map.phi(u);
+// with a finite `fixed_beta`, in (u, C0, C1) with beta held at that value.
+decltype(LeastSquaresProblem::model) coordination_model(const WindowData& d, PhiMap map,
+                                                       double fixed_beta) {
+  return [&d, map, fixed_beta](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+    const auto rows = static_cast<Eigen::Index>(d.nu.size());
+    const bool free_beta = std::isnan(fixed_beta);
+    f.resize(rows);
+    const double law[4] = {map.phi(p[0]), p[1], p[2], free_beta ? p[3] : fixed_beta};
+    // The law's gradient has 4 entries; with beta held, its column is computed and dropped.
+    Eigen::MatrixXd held;
+    Eigen::MatrixXd* target = free_beta ? jac : (jac ? &held : nullptr);
+    if (target) target->setZero(rows, 4);
+    evaluate_law<CoordinationLaw>(d.nu, law, kIdentityColumns, 0, f, target);
+    if (!jac) return;
+    if (!free_beta) *jac = held.leftCols(3);
+    jac->col(0) *= map.dphi_du(p[0]);
+  };
+}
+
 JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow window,
                                       double phi_start, int bootstrap, std::uint64_t seed,
                                       bool& at_edge) {
@@ -257,13 +277,7 @@ JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow windo
   LeastSquaresProblem problem;
   problem.y = as_vector(d.y);
   problem.weight = Eigen::VectorXd::Ones(problem.y.size());
-  problem.model = [&d, map](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
-    f.resize(static_cast<Eigen::Index>(d.nu.size()));
-    if (jac) jac->setZero(static_cast<Eigen::Index>(d.nu.size()), 4);
-    const double law[4] = {map.phi(p[0]), p[1], p[2], p[3]};
-    evaluate_law<CoordinationLaw>(d.nu, law, kIdentityColumns, 0, f, jac);
-    if (jac) jac->col(0) *= map.dphi_du(p[0]);
-  };
+  problem.model = coordination_model(d, map, kNaN);
   Eigen::VectorXd u_start = start;
   u_start[0] = map.u(start[0]);
   const LeastSquaresFit fit = least_squares(problem, u_start);
@@ -279,17 +293,7 @@ JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow windo
   const std::string free_failure = e.message;
   constexpr double kBeta = 0.5;
   LeastSquaresProblem fixed = problem;
-  fixed.model = [&d, map](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
-    f.resize(static_cast<Eigen::Index>(d.nu.size()));
-    Eigen::MatrixXd full;
-    if (jac) full.setZero(static_cast<Eigen::Index>(d.nu.size()), 4);
-    const double law[4] = {map.phi(p[0]), p[1], p[2], kBeta};
-    evaluate_law<CoordinationLaw>(d.nu, law, kIdentityColumns, 0, f, jac ? &full : nullptr);
-    if (jac) {
-      *jac = full.leftCols(3);
-      jac->col(0) *= map.dphi_du(p[0]);
-    }
-  };
+  fixed.model = coordination_model(d, map, kBeta);
   const LeastSquaresFit fixed_fit = least_squares(fixed, u_start.head(3));
   const auto accept_fixed = [window, map](const Eigen::VectorXd& p) {
     return plausible_phi(map.phi(p[0]), window);
