@@ -14,59 +14,22 @@ each with observables.csv and fit.json (micromacro jam). Draws:
 and prints a Markdown table of every fit.
 """
 import argparse
-import csv
-import json
-import math
 import pathlib
-import re
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-NAME = re.compile(r"paper_mu(?P<mu>[0-9.]+)_kc(?P<kc>[0-9.]+)(?:_n(?P<n>[0-9]+))?_r(?P<rate>[0-9.]+)$")
-
-
-def runs_in(folder):
-    out = []
-    for d in sorted(pathlib.Path(folder).iterdir()):
-        m = NAME.match(d.name)
-        # finished runs only (a running one has no fit.json yet)
-        if d.is_dir() and m and (d / "observables.csv").exists() and (d / "fit.json").exists():
-            out.append({"dir": d, "mu": float(m["mu"]), "kc": float(m["kc"]), "rate": float(m["rate"])})
-    return out
-
-
-def read_rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
+from sweep_runs import estimator, find_runs, read_rows, widest_phase  # noqa: E402
 
 def branch(rows, kind, column):
-    """(nu, value) of one branch: 'compress' uses the widest compress phase (not the preparation)."""
-    phases = {}
-    for r in rows:
-        if r["phase_kind"] == kind:
-            phases.setdefault(r["phase"], []).append(r)
-    if not phases:
-        return [], []
-    span = lambda rs: max(float(r["nu"]) for r in rs) - min(float(r["nu"]) for r in rs)
-    rs = max(phases.values(), key=span)
+    """(nu, value) of one branch, its widest phase."""
+    rs = widest_phase(rows, kind)
     nan = float("nan")
     # C4* is undefined (written as 0) while no particle has 4 contacts: leave a gap, not a drop to 0.
     undefined = lambda r: column == "c4_star" and float(r.get("n4_fraction", 1)) == 0.0
     return [float(r["nu"]) for r in rs], [nan if undefined(r) else float(r[column]) for r in rs]
-
-
-def estimator(run, name):
-    fit = run["dir"] / "fit.json"
-    if not fit.exists():
-        return None
-    for e in json.loads(fit.read_text())["estimators"]:
-        if e["name"] == name and e["status"] == "ok":
-            return e
-    return None
 
 
 def colours(values):
@@ -199,7 +162,7 @@ def main():
     a = ap.parse_args()
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = runs_in(a.sweep)
+    runs = find_runs(a.sweep)
     if not runs:
         raise SystemExit(f"{a.sweep}: no runs (folders paper_mu*_kc*_r* with observables.csv)")
     zoom_p = {0.0: ((0.60, 0.70), (0.0, 0.01)), 0.5: ((0.54, 0.64), (0.0, 0.01))}
@@ -212,7 +175,7 @@ def main():
     print("## sweep")
     table(runs)
     if a.rate_dir:
-        rate_runs = runs_in(a.rate_dir) + [r for r in runs if (r["mu"], r["kc"]) in ((0.0, 0.0), (0.5, 20.0))]
+        rate_runs = find_runs(a.rate_dir) + [r for r in runs if (r["mu"], r["kc"]) in ((0.0, 0.0), (0.5, 20.0))]
         rate_figure(rate_runs, out / "rate_effect.png")
         print("## rate")
         table(rate_runs)

@@ -7,35 +7,18 @@ Reads every paper_mu*_kc*_r* folder (observables.csv, fit.json) and prints, per 
 measured quantities as Markdown. docs/reproduction.md quotes this output; rerun it on new runs.
 """
 import argparse
-import csv
-import json
 import pathlib
-import re
 import statistics
+import sys
 
-NAME = re.compile(r"paper_mu(?P<mu>[0-9.]+)_kc(?P<kc>[0-9.]+)(?:_n(?P<n>[0-9]+))?_r(?P<rate>[0-9.]+)$")
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "plot"))
+from sweep_runs import estimator, find_runs, read_rows, widest_phase  # noqa: E402
 
 
 def load(folder):
-    runs = {}
-    for d in sorted(pathlib.Path(folder).iterdir()):
-        m = NAME.match(d.name)
-        if not (d.is_dir() and m and (d / "observables.csv").exists() and (d / "fit.json").exists()):
-            continue
-        with open(d / "observables.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
-        fit = {e["name"]: e for e in json.loads((d / "fit.json").read_text())["estimators"]}
-        runs[(float(m["mu"]), float(m["kc"]))] = {"rows": rows, "fit": fit}
-    return runs
-
-
-def widest(rows, kind):
-    phases = {}
-    for r in rows:
-        if r["phase_kind"] == kind:
-            phases.setdefault(r["phase"], []).append(r)
-    span = lambda rs: max(float(r["nu"]) for r in rs) - min(float(r["nu"]) for r in rs)
-    return max(phases.values(), key=span) if phases else []
+    """Finished runs by (mu, kc): their rows and directory."""
+    return {(r["mu"], r["kc"]): {"rows": read_rows(r["dir"] / "observables.csv"), "dir": r["dir"]}
+            for r in find_runs(folder)}
 
 
 def at(rows, nu, col):
@@ -48,10 +31,8 @@ def at(rows, nu, col):
 
 
 def phi(run, name):
-    e = run["fit"].get(name)
-    if not e or e["status"] != "ok":
-        return None
-    return e["phi_J"], e.get("sigma_with_window") or e["sigma"]
+    e = estimator(run, name)
+    return (e["phi_J"], e.get("sigma_with_window") or e["sigma"]) if e else None
 
 
 def fmt_phi(p):
@@ -108,7 +89,7 @@ def main():
 
     r = runs.get((0.5, 20.0))
     if r:
-        comp, dec = widest(r["rows"], "compress"), widest(r["rows"], "decompress")
+        comp, dec = widest_phase(r["rows"], "compress"), widest_phase(r["rows"], "decompress")
         print("### R3: mu = 0.5, kc/k = 20, compression: where the fractions change slope\n")
         for col in ("f4", "f3", "f5", "c4_star"):
             print(f"- {col}: slope break at nu = {breakpoint(comp, col):.4f} (two-segment fit on 0.50-0.70)")
@@ -128,8 +109,8 @@ def main():
         print("| nu | P* (kc/k = " + ", ".join(f"{k:g}" for k in kcs[mu]) + ") | rel. spread | C4* (same order) | C4* slope per unit kc/k |")
         print("|---|---|---|---|---|")
         for nu in (0.52, 0.55, 0.60, 0.65, 0.70, 0.80):
-            ps = [at(widest(runs[(mu, k)]["rows"], "compress"), nu, "p_star") for k in kcs[mu]]
-            cs = [at(widest(runs[(mu, k)]["rows"], "compress"), nu, "c4_star") for k in kcs[mu]]
+            ps = [at(widest_phase(runs[(mu, k)]["rows"], "compress"), nu, "p_star") for k in kcs[mu]]
+            cs = [at(widest_phase(runs[(mu, k)]["rows"], "compress"), nu, "c4_star") for k in kcs[mu]]
             mean = statistics.fmean(ps) if ps else float("nan")
             spread = (max(ps) - min(ps)) / abs(mean) if ps and mean else float("nan")
             print(f"| {nu:.2f} | " + ", ".join(f"{p:.2e}" for p in ps) + f" | {spread:.2f} | "
@@ -138,8 +119,8 @@ def main():
     if kcs[0.0] and kcs[0.5]:
         print("C4* frictional minus frictionless, same kc/k (compression):\n")
         for nu in (0.60, 0.70, 0.80):
-            diffs = [at(widest(runs[(0.5, k)]["rows"], "compress"), nu, "c4_star")
-                     - at(widest(runs[(0.0, k)]["rows"], "compress"), nu, "c4_star")
+            diffs = [at(widest_phase(runs[(0.5, k)]["rows"], "compress"), nu, "c4_star")
+                     - at(widest_phase(runs[(0.0, k)]["rows"], "compress"), nu, "c4_star")
                      for k in kcs[0.5] if (0.0, k) in runs]
             print(f"- nu = {nu:.2f}: " + ", ".join(f"{d:+.2f}" for d in diffs))
         print()
