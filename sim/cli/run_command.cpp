@@ -30,9 +30,9 @@ void add_run_command(CLI::App& app) {
     options.resume = o->resume;
     const RunSummary s = run_scene(scene, options);
     if (s.resumed_from_step >= 0) fmt::print("{}: resumed from the checkpoint at step {}\n", o->scene, s.resumed_from_step);
-    fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds\n",
+    fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds, {} spatial sorts\n",
                o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
-               s.final_volume_fraction, s.neighbor_builds);
+               s.final_volume_fraction, s.neighbor_builds, s.spatial_sorts);
     if (s.checkpoints > 0)
       fmt::print("{}: {} checkpoints, {:.2f} MB each, {:.1f} ms per write (outputs flushed and fsynced)\n",
                  o->scene, s.checkpoints, s.checkpoint_bytes / 1e6, 1e3 * s.checkpoint_seconds / s.checkpoints);

@@ -114,4 +114,22 @@ struct LudingPairLaw {
   }
 };
 
+// Builds the law of any pair from the pair-independent part, computed once: the force loop needs
+// one per contact per step, and this costs one division instead of the constructor's three.
+// Bit-identical to LudingPairLaw(params, a12).
+struct LudingPairFactory {
+  LudingPairLaw base;
+  double star_per_a12 = 0;  // delta_max* / a12
+
+  explicit LudingPairFactory(const ContactParams& p) : base(p, 1.0), star_per_a12(base.delta_max_star) {}
+  LudingPairLaw operator()(double a12) const {
+    LudingPairLaw law = base;
+    if (!law.elastic) {
+      law.delta_max_star = star_per_a12 * a12;
+      law.slope = (law.k2hat - law.k1) / law.delta_max_star;
+    }
+    return law;
+  }
+};
+
 }  // namespace mm::sim

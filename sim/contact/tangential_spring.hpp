@@ -36,7 +36,7 @@ struct TangentialLaw {
 };
 
 // Keeps the spring in the plane normal to n without changing its length.
-inline void rotate_into_tangent_plane(Vec3& xi, const Vec3& n) {
+[[gnu::always_inline]] inline void rotate_into_tangent_plane(Vec3& xi, const Vec3& n) {
   const double before2 = xi.squaredNorm();
   if (before2 == 0.0) return;
   xi -= xi.dot(n) * n;
@@ -52,7 +52,8 @@ struct TangentialResult {
 
 // v_t: tangential relative velocity of i's contact point w.r.t. j's. Updates xi and the contact's
 // sliding state in place.
-inline TangentialResult tangential_force(const TangentialLaw& law, Vec3& xi, bool& sliding,
+// Always inlined: it runs once per contact per step, and a call spills the force loop's registers.
+[[gnu::always_inline]] inline TangentialResult tangential_force(const TangentialLaw& law, Vec3& xi, bool& sliding,
                                          const Vec3& n, const Vec3& v_t, double dt, double f_n,
                                          double delta) {
   rotate_into_tangent_plane(xi, n);

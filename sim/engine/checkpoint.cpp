@@ -32,7 +32,8 @@ std::string canonical_text(const Scene& s) {
                    c.kc_over_k, c.phi_f, c.gamma_n, c.kt_over_k, c.mu_s, c.mu_d,
                    c.gammat_over_gamma, c.gammab_over_gamma, c.gammabr_over_gamma,
                    int(c.adhesive_update), int(c.coulomb_normal), int(c.tangential_arm));
-  t += fmt::format("integration {} {} {} {}\n", opt(i.dt), opt(i.dt_over_tc), i.skin, i.force_dt);
+  t += fmt::format("integration {} {} {} {} {}\n", opt(i.dt), opt(i.dt_over_tc), i.skin, i.force_dt,
+                   i.sort_every);
   for (const Phase& ph : s.protocol)
     t += fmt::format("phase {} {} {} {} {} {} {}\n", ph.name(), opt(ph.to), opt(ph.duration),
                      opt(ph.strain_rate), opt(ph.until_kinetic_energy_below),
@@ -86,6 +87,9 @@ class CheckpointAccess {
     w.put("system.contact_counts", s.counts_);
     w.put("particles.count", static_cast<std::uint64_t>(p.size()));
     w.put("particles.id", p.id);
+    w.put("particles.home", p.home);
+    w.put("system.last_sort_step", s.last_sort_step_);
+    w.put("system.sorts", s.sorts_);
     for (const auto& [name, v] : particle_arrays(p)) w.put("particles." + name, *v);
     const NeighborList& l = s.list_;
     w.put("list.skin", l.skin_);
@@ -115,6 +119,19 @@ class CheckpointAccess {
     const std::size_t nr = rotation ? n : 0;
     Particles& p = s.p_;
     p.id = r.array<std::int64_t>("particles.id", n);
+    // Checkpoints from before the spatial sorting hold the input order.
+    if (r.has("particles.home")) {
+      p.home = r.array<std::uint32_t>("particles.home", n);
+      std::vector<bool> seen(n, false);
+      for (std::uint32_t h : p.home) {
+        if (h >= n || seen[h]) r.fail("corrupt checkpoint (`particles.home` is not a permutation)");
+        seen[h] = true;
+      }
+      s.last_sort_step_ = r.scalar<std::int64_t>("system.last_sort_step");
+      s.sorts_ = r.scalar<std::int64_t>("system.sorts");
+    } else {
+      p.set_input_order();
+    }
     for (const auto& [name, v] : particle_arrays(p))
       *v = r.array<double>("particles." + name, is_rotation_array(name) ? nr : n);
     s.box_.length = r.scalar<double>("system.box_length");

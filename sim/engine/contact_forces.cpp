@@ -24,8 +24,11 @@ struct ThreadSums {
 };
 
 // Rows [row_begin, row_end) of the half list. History entries belong to their row, so threads
-// working on different rows never write the same entry.
-template <bool Friction, bool Plastic>
+// working on different rows never write the same entry. Measure: the rare steps that also want
+// the full virial, the elastic energy, contact counts and records (the others pay nothing for them).
+// Raw __restrict pointers: through std::vector every force store could alias the positions, and
+// the compiler would reload particle i's state after each contact.
+template <bool Friction, bool Plastic, bool Measure>
 void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, NeighborList& list,
                 const PeriodicCube& box, const ContactParams& params, const ForceLoopOptions& o,
                 const ForceTarget& out, ThreadSums& sums, std::vector<ContactRecord>* records) {
@@ -33,27 +36,54 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   const double gamma_n = params.gamma_n;
   const TangentialLaw tangential(params);
   const double k2hat = params.k2hat();
+  const LudingPairFactory pair_law(params);
   const double arm_shift = params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0;
-  // Local accumulators: `sums` could alias the history arrays, which would force a store per pair.
-  double dissipation = 0.0, viscous_virial = 0.0;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict fz = out.fz;
+  double* __restrict tx = out.tx;
+  double* __restrict ty = out.ty;
+  double* __restrict tz = out.tz;
+  const std::uint32_t* __restrict start = list.start.data();
+  const std::uint32_t* __restrict neighbour = list.j.data();
+  double* __restrict delta_max = list.delta_max.data();
+  double* __restrict xi_x = list.xi_x.data();
+  double* __restrict xi_y = list.xi_y.data();
+  double* __restrict xi_z = list.xi_z.data();
+  std::uint8_t* __restrict sliding_state = list.sliding.data();
+  // Local accumulators; the dashpot dissipation is summed as gamma v^2 and multiplied by dt once.
+  double dashpot_power = 0.0, slip_dissipation = 0.0, viscous_virial = 0.0, virial_trace = 0.0;
+  std::size_t contacts = 0;
 
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ai = p.radius[i];
+    const double xi = x[i], yi = y[i], zi = z[i], ai = radius[i];
+    const Vec3 vi(vx[i], vy[i], vz[i]);
+    const Vec3 wi = Friction ? Vec3(wx[i], wy[i], wz[i]) : Vec3::Zero();
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-    const std::uint32_t k_end = list.start[i + 1];
-    for (std::uint32_t k = list.start[i]; k < k_end; ++k) {
-      const std::uint32_t j = list.j[k];
-      const double dx = minimum_image(xi - p.x[j], L, half);
-      const double dy = minimum_image(yi - p.y[j], L, half);
-      const double dz = minimum_image(zi - p.z[j], L, half);
+    const std::uint32_t k_end = start[i + 1];
+    for (std::uint32_t k = start[i]; k < k_end; ++k) {
+      const std::uint32_t j = neighbour[k];
+      const double dx = minimum_image(xi - x[j], L, half);
+      const double dy = minimum_image(yi - y[j], L, half);
+      const double dz = minimum_image(zi - z[j], L, half);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double aj = p.radius[j];
+      const double aj = radius[j];
       const double rsum = ai + aj;
       if (r2 >= rsum * rsum) {  // not in contact: forget the history
-        if constexpr (Plastic) list.delta_max[k] = 0.0;
+        if constexpr (Plastic) delta_max[k] = 0.0;
         if constexpr (Friction) {
-          list.xi_x[k] = list.xi_y[k] = list.xi_z[k] = 0.0;
-          list.sliding[k] = 0;
+          xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
+          sliding_state[k] = 0;
         }
         continue;
       }
@@ -61,85 +91,93 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       const double inv_r = 1.0 / r;
       const Vec3 nrm(dx * inv_r, dy * inv_r, dz * inv_r);  // from j to i
       const double delta = rsum - r;
-      const Vec3 dv(p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]);
+      const Vec3 dv = vi - Vec3(vx[j], vy[j], vz[j]);
       const double vn = dv.dot(nrm);  // > 0: separating; delta_dot = -vn
 
       double f_hys;
       double dmax = 0.0;
       if constexpr (Plastic) {
-        const LudingPairLaw law(params, ai * aj / rsum);
-        const double dmax_before = list.delta_max[k];
+        const LudingPairLaw law = pair_law(ai * aj / rsum);
+        const double dmax_before = delta_max[k];
         dmax = dmax_before;
         f_hys = law.force(delta, dmax);
-        list.delta_max[k] = dmax;
-        if (dmax != dmax_before) dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
-        if (o.elastic_energy) sums.elastic_energy += law.elastic_energy(delta, dmax);
+        delta_max[k] = dmax;
+        if (dmax != dmax_before) slip_dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
+        if (Measure && o.elastic_energy) sums.elastic_energy += law.elastic_energy(delta, dmax);
       } else {
         f_hys = k2hat * delta;
-        if (o.elastic_energy) sums.elastic_energy += 0.5 * k2hat * delta * delta;
+        if (Measure && o.elastic_energy) sums.elastic_energy += 0.5 * k2hat * delta * delta;
       }
       const double f_n = f_hys - gamma_n * vn;
-      dissipation += gamma_n * vn * vn * o.dt;
+      dashpot_power += gamma_n * vn * vn;
       viscous_virial -= gamma_n * vn * r;
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
       if constexpr (Friction) {
-        const Vec3 wi(p.wx[i], p.wy[i], p.wz[i]), wj(p.wx[j], p.wy[j], p.wz[j]);
+        const Vec3 wj(wx[j], wy[j], wz[j]);
         const double vi_arm = ai - arm_shift * delta, vj_arm = aj - arm_shift * delta;
         const Vec3 v_rel = dv - (vi_arm * wi + vj_arm * wj).cross(nrm);
         const Vec3 v_t = v_rel - v_rel.dot(nrm) * nrm;
-        Vec3 spring(list.xi_x[k], list.xi_y[k], list.xi_z[k]);
-        bool sliding = list.sliding[k];
+        Vec3 spring(xi_x[k], xi_y[k], xi_z[k]);
+        bool sliding = sliding_state[k];
         const TangentialResult tr = tangential_force(tangential, spring, sliding, nrm, v_t, o.dt, f_n, delta);
         f_t = tr.force;
-        dissipation += tangential.gamma_t * v_t.squaredNorm() * o.dt + tr.slip_dissipation;
-        list.sliding[k] = sliding;
-        list.xi_x[k] = spring.x();
-        list.xi_y[k] = spring.y();
-        list.xi_z[k] = spring.z();
+        dashpot_power += tangential.gamma_t * v_t.squaredNorm();
+        slip_dissipation += tr.slip_dissipation;
+        sliding_state[k] = sliding;
+        xi_x[k] = spring.x();
+        xi_y[k] = spring.y();
+        xi_z[k] = spring.z();
         force += f_t;
-        if (o.elastic_energy) sums.elastic_energy += 0.5 * tangential.kt * spring.squaredNorm();
+        if (Measure && o.elastic_energy) sums.elastic_energy += 0.5 * tangential.kt * spring.squaredNorm();
         // Torques about each centre: both contact arms point against the tangential force.
         const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;
         const Vec3 nxf = nrm.cross(f_t);
         txi -= li * nxf.x();
         tyi -= li * nxf.y();
         tzi -= li * nxf.z();
-        out.tx[j] -= lj * nxf.x();
-        out.ty[j] -= lj * nxf.y();
-        out.tz[j] -= lj * nxf.z();
+        tx[j] -= lj * nxf.x();
+        ty[j] -= lj * nxf.y();
+        tz[j] -= lj * nxf.z();
       }
       fxi += force.x();
       fyi += force.y();
       fzi += force.z();
-      out.fx[j] -= force.x();
-      out.fy[j] -= force.y();
-      out.fz[j] -= force.z();
-      ++sums.contacts;
-      if (o.full_virial) sums.virial += force * Vec3(dx, dy, dz).transpose();
-      else sums.virial_trace += force.x() * dx + force.y() * dy + force.z() * dz;
-      if (out.count) {
+      fx[j] -= force.x();
+      fy[j] -= force.y();
+      fz[j] -= force.z();
+      ++contacts;
+      if (Measure && o.full_virial) {
+        const double l[3] = {dx, dy, dz};
+        for (int r_ = 0; r_ < 3; ++r_)
+          for (int c = 0; c < 3; ++c) sums.virial(r_, c) += force[r_] * l[c];
+      } else {
+        virial_trace += force.x() * dx + force.y() * dy + force.z() * dz;
+      }
+      if (Measure && out.count) {
         ++out.count[i];
         ++out.count[j];
       }
-      if (records) {
+      if (Measure && records) {
         const Vec3 fn_vec = f_n * nrm;
         records->push_back({static_cast<std::uint32_t>(i), j, {dx, dy, dz},
                             {fn_vec.x(), fn_vec.y(), fn_vec.z()}, {f_t.x(), f_t.y(), f_t.z()},
                             delta, dmax});
       }
     }
-    out.fx[i] += fxi;
-    out.fy[i] += fyi;
-    out.fz[i] += fzi;
+    fx[i] += fxi;
+    fy[i] += fyi;
+    fz[i] += fzi;
     if constexpr (Friction) {
-      out.tx[i] += txi;
-      out.ty[i] += tyi;
-      out.tz[i] += tzi;
+      tx[i] += txi;
+      ty[i] += tyi;
+      tz[i] += tzi;
     }
   }
-  sums.dissipation += dissipation;
+  sums.dissipation += dashpot_power * o.dt + slip_dissipation;
   sums.viscous_virial += viscous_virial;
+  sums.virial_trace += virial_trace;
+  sums.contacts += contacts;
 }
 
 // Splits the rows so that every thread gets about the same number of list entries.
@@ -153,7 +191,7 @@ std::size_t row_split(const NeighborList& list, std::size_t part, std::size_t pa
                                   list.start.begin());
 }
 
-template <bool Friction, bool Plastic>
+template <bool Friction, bool Plastic, bool Measure>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
@@ -165,7 +203,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   if (threads == 1) {
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
-    force_rows<Friction, Plastic>(0, n, p, list, box, params, o, out, sums[0], o.records);
+    force_rows<Friction, Plastic, Measure>(0, n, p, list, box, params, o, out, sums[0], o.records);
   } else {
     const int arrays = Friction ? 6 : 3;
     ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
@@ -182,7 +220,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                             Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
       std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
       if (rec) rec->clear();
-      force_rows<Friction, Plastic>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
+      force_rows<Friction, Plastic, Measure>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
                                     list, box, params, o, out, sums[t], rec);
 #pragma omp barrier
       // Reduction over threads, in a fixed order: same thread count, same result.
@@ -220,24 +258,43 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   return total;
 }
 
-// Adds the damping forces; returns the energy they dissipate in a step of dt.
-double add_background_damping(Particles& p, const ContactParams& params, double dt) {
+// Starts forces (and torques) at the background damping, -gamma_b v (-gamma_br omega): the
+// contacts add to them. Returns the energy the damping dissipates in a step of dt.
+double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
   const double gb = params.gamma_b(), gbr = params.gamma_br();
-  const std::size_t n = p.size();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const bool threaded = n >= 2000;
   double v2 = 0.0, w2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    p.fx[i] -= gb * p.vx[i];
-    p.fy[i] -= gb * p.vy[i];
-    p.fz[i] -= gb * p.vz[i];
-    v2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
-  }
-  if (p.has_rotation())
-    for (std::size_t i = 0; i < n; ++i) {
-      p.tx[i] -= gbr * p.wx[i];
-      p.ty[i] -= gbr * p.wy[i];
-      p.tz[i] -= gbr * p.wz[i];
-      w2 += p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i];
+  {
+    const double* __restrict vx = p.vx.data();
+    const double* __restrict vy = p.vy.data();
+    const double* __restrict vz = p.vz.data();
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict fz = p.fz.data();
+#pragma omp parallel for schedule(static) reduction(+ : v2) if (threaded)
+    for (std::int64_t i = 0; i < n; ++i) {
+      fx[i] = -gb * vx[i];
+      fy[i] = -gb * vy[i];
+      fz[i] = -gb * vz[i];
+      v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
     }
+  }
+  if (p.has_rotation()) {
+    const double* __restrict wx = p.wx.data();
+    const double* __restrict wy = p.wy.data();
+    const double* __restrict wz = p.wz.data();
+    double* __restrict tx = p.tx.data();
+    double* __restrict ty = p.ty.data();
+    double* __restrict tz = p.tz.data();
+#pragma omp parallel for schedule(static) reduction(+ : w2) if (threaded)
+    for (std::int64_t i = 0; i < n; ++i) {
+      tx[i] = -gbr * wx[i];
+      ty[i] = -gbr * wy[i];
+      tz[i] = -gbr * wz[i];
+      w2 += wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i];
+    }
+  }
   return (gb * v2 + gbr * w2) * dt;
 }
 
@@ -246,15 +303,20 @@ double add_background_damping(Particles& p, const ContactParams& params, double 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace) {
-  for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
+  const double damping = start_with_background_damping(p, params, options.dt);
   const bool plastic = params.plastic();
   const bool friction = params.frictional();
+  const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records;
   ForceSums sums;
-  if (friction && plastic) sums = force_loop<true, true>(p, list, box, params, options, workspace);
-  else if (friction) sums = force_loop<true, false>(p, list, box, params, options, workspace);
-  else if (plastic) sums = force_loop<false, true>(p, list, box, params, options, workspace);
-  else sums = force_loop<false, false>(p, list, box, params, options, workspace);
-  sums.dissipation += add_background_damping(p, params, options.dt);
+  auto run = [&]<bool Friction, bool Plastic>() {
+    return measure ? force_loop<Friction, Plastic, true>(p, list, box, params, options, workspace)
+                   : force_loop<Friction, Plastic, false>(p, list, box, params, options, workspace);
+  };
+  if (friction && plastic) sums = run.template operator()<true, true>();
+  else if (friction) sums = run.template operator()<true, false>();
+  else if (plastic) sums = run.template operator()<false, true>();
+  else sums = run.template operator()<false, false>();
+  sums.dissipation += damping;
   return sums;
 }
 

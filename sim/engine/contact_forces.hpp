@@ -50,7 +50,7 @@ struct ForceWorkspace {
   std::vector<std::vector<ContactRecord>> records;
 };
 
-// Zeroes forces (and torques) and adds contact and background-damping forces. With OpenMP
+// Sets forces (and torques) to the background damping and adds the contact forces. With OpenMP
 // (OMP_NUM_THREADS) rows of the half list are split between threads, each accumulating into its
 // own arrays, reduced in a fixed order: results depend on the thread count only through the
 // order of floating-point sums.

@@ -14,14 +14,16 @@ bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) co
   const double allowed = 0.5 * ((reach + skin_) * std::min(s, 1.0) - reach);
   if (allowed <= 0.0) return true;
   const double allowed2 = allowed * allowed;
-  const std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved) if (n >= 2000)
+  for (std::int64_t i = 0; i < n; ++i) {
     const double dx = minimum_image(p.x[i] - x_ref_[i] * L, L, half);
     const double dy = minimum_image(p.y[i] - y_ref_[i] * L, L, half);
     const double dz = minimum_image(p.z[i] - z_ref_[i] * L, L, half);
-    if (!(dx * dx + dy * dy + dz * dz <= allowed2)) return true;  // also NaN: the build reports it
+    moved = moved || !(dx * dx + dy * dy + dz * dz <= allowed2);  // also NaN: the build reports it
   }
-  return false;
+  return moved;
 }
 
 void NeighborList::build(const Particles& p, const PeriodicCube& box) {
@@ -134,6 +136,57 @@ void NeighborList::transfer_history() {
       ++ko;
     }
   }
+}
+
+}  // namespace mm::sim
+
+namespace mm::sim {
+
+void NeighborList::renumber(const std::vector<std::uint32_t>& order) {
+  const std::size_t n = order.size();
+  if (start.size() != n + 1) return;  // no list yet: nothing to hand on
+  std::vector<std::uint32_t> new_of_old(n);
+  for (std::size_t i = 0; i < n; ++i) new_of_old[order[i]] = static_cast<std::uint32_t>(i);
+  // Entries with history (a contact of the last force evaluation), as (row, column, old entry).
+  // The spring of a row is the elongation of the row's particle against the column's: when the
+  // renumbering swaps the two, the spring changes sign.
+  struct Entry { std::uint32_t row, col, k; bool flipped; };
+  std::vector<Entry> kept;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) {
+      const bool history = delta_max[k] != 0.0 ||
+                           (with_spring_ && (xi_x[k] != 0.0 || xi_y[k] != 0.0 || xi_z[k] != 0.0 || sliding[k]));
+      if (!history) continue;
+      const std::uint32_t u = new_of_old[a], v = new_of_old[j[k]];
+      kept.push_back({std::min(u, v), std::max(u, v), k, u > v});
+    }
+  std::sort(kept.begin(), kept.end(),
+            [](const Entry& e, const Entry& f) { return e.row != f.row ? e.row < f.row : e.col < f.col; });
+  const std::size_t m = kept.size();
+  std::vector<std::uint32_t> new_start(n + 1, 0), new_j(m);
+  std::vector<double> dm(m), xx(with_spring_ ? m : 0), xy(xx.size()), xz(xx.size());
+  std::vector<std::uint8_t> sl(xx.size());
+  for (std::size_t e = 0; e < m; ++e) {
+    const Entry& en = kept[e];
+    ++new_start[en.row + 1];
+    new_j[e] = en.col;
+    dm[e] = delta_max[en.k];
+    if (with_spring_) {
+      const double sign = en.flipped ? -1.0 : 1.0;
+      xx[e] = sign * xi_x[en.k];
+      xy[e] = sign * xi_y[en.k];
+      xz[e] = sign * xi_z[en.k];
+      sl[e] = sliding[en.k];
+    }
+  }
+  for (std::size_t a = 0; a < n; ++a) new_start[a + 1] += new_start[a];
+  start.swap(new_start);
+  j.swap(new_j);
+  delta_max.swap(dm);
+  xi_x.swap(xx);
+  xi_y.swap(xy);
+  xi_z.swap(xz);
+  sliding.swap(sl);
 }
 
 }  // namespace mm::sim

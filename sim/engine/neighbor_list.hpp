@@ -21,6 +21,10 @@ class NeighborList {
   void configure(double skin, bool with_spring) { skin_ = skin; with_spring_ = with_spring; }
   void build(const Particles& p, const PeriodicCube& box);
   bool needs_rebuild(const Particles& p, const PeriodicCube& box) const;
+  // The particles were renumbered (order[new] = old): the list keeps only its entries that carry
+  // history, in the new numbering, so that the next build() hands that history on. Call build()
+  // next; the list is not valid for the force loop in between.
+  void renumber(const std::vector<std::uint32_t>& order);
 
   std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
   std::size_t builds() const { return builds_; }

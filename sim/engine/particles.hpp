@@ -14,6 +14,9 @@ struct Particles {
   std::vector<double> wx, wy, wz;  // angular velocity (frictional scenes only)
   std::vector<double> tx, ty, tz;  // torque (frictional scenes only)
   std::vector<double> radius, mass, inv_mass, inv_inertia;
+  // Index of each particle in the input order, which every output keeps: the engine renumbers
+  // particles in space (spatial_sort.hpp), outputs write particle i at home[i].
+  std::vector<std::uint32_t> home;
 
   std::size_t size() const { return x.size(); }
 
@@ -22,6 +25,12 @@ struct Particles {
       v->assign(n, 0.0);
     for (auto* v : {&wx, &wy, &wz, &tx, &ty, &tz, &inv_inertia}) v->assign(rotation ? n : 0, 0.0);
     id.resize(n);
+    set_input_order();
+  }
+  // home = 0, 1, ..., n-1: the current order is the input order.
+  void set_input_order() {
+    home.resize(size());
+    for (std::size_t i = 0; i < home.size(); ++i) home[i] = static_cast<std::uint32_t>(i);
   }
   bool has_rotation() const { return !wx.empty(); }
 

@@ -226,7 +226,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     density = init.particles.mass[i] / (4.0 / 3.0 * std::numbers::pi * std::pow(init.particles.radius[i], 3));
   }
   const double dt = scene_time_step(scene, radius_min, density);
-  System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin);
+  System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
+                scene.integration.sort_every);
   RunCheckpoint checkpoint;
   checkpoint.scene_fingerprint = scene_fingerprint(scene);
   checkpoint.threads = omp_get_max_threads();
@@ -373,6 +374,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   summary.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.final_volume_fraction = system.volume_fraction();
   summary.neighbor_builds = system.neighbor_list().builds();
+  summary.spatial_sorts = system.spatial_sorts();
   summary.interrupted = interrupted;
   return summary;
 }

@@ -21,6 +21,7 @@ struct RunSummary {
   double wall_seconds = 0.0;
   double final_volume_fraction = 0.0;
   std::size_t neighbor_builds = 0;
+  std::int64_t spatial_sorts = 0;  // renumberings of the particles in space (sort_every)
   bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a final snapshot
   std::int64_t resumed_from_step = -1;  // the checkpoint's step, or -1 for a fresh run
   std::size_t checkpoints = 0;          // checkpoints written, their total time, the last one's size

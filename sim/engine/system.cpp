@@ -3,14 +3,17 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
+#include <omp.h>
 #include <stdexcept>
 #include <utility>
+
+#include "sim/engine/spatial_sort.hpp"
 
 namespace mm::sim {
 
 System::System(Particles particles, double box_length, const ContactParams& params, double dt,
-               double skin)
-    : p_(std::move(particles)), params_(params), dt_(dt) {
+               double skin, std::int64_t sort_every)
+    : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every) {
   box_.length = box_length;
   const bool rotation = params_.frictional();
   if (rotation != p_.has_rotation()) {
@@ -20,6 +23,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
       v->assign(rotation ? n : 0, 0.0);
   }
   p_.set_inverse_masses();  // derived from mass and radius, whatever the caller filled in
+  if (p_.home.size() != p_.size()) p_.set_input_order();
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double a = p_.radius[i];
     particle_volume_ += 4.0 / 3.0 * std::numbers::pi * a * a * a;
@@ -38,6 +42,8 @@ System::System(Particles particles, double box_length, const ContactParams& para
   smallest_box_ = p_.size() == 1 ? 2.0 * a1 : 2.0 * (a1 + a2);
   check_box_size(box_.length);
   list_.configure(skin, rotation);
+  for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
+  if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
   evaluate_forces(true, nullptr);
 }
@@ -59,18 +65,63 @@ double System::rotational_energy() const {
   return 0.5 * e;
 }
 
-void System::deform() {
-  if (strain_rate_ == 0.0) return;
-  const double strain = strain_rate_ * dt_;
-  const double s = std::exp(strain);
-  check_box_size(box_.length * s);  // before anything moves: the state stays the last good one
-  // Work on the contacts by the affine motion: each branch vector l changes by l*(s-1), so the
-  // springs receive -sum f . l (s - 1), with the virial of the last force evaluation.
-  deformation_work_ -= sums_.virial.trace() * (s - 1.0);
-  dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
-  box_.length *= s;
-  for (auto* c : {&p_.x, &p_.y, &p_.z})
-    for (double& v : *c) v *= s;
+// Steps 1-3 of the step in one pass over the particles (affine scaling, half kick, drift): each
+// particle sees the same operations in the same order as in three passes, so results are
+// bit-identical, with one sweep of memory instead of three.
+void System::advance_positions() {
+  double s = 1.0;
+  if (strain_rate_ != 0.0) {
+    s = std::exp(strain_rate_ * dt_);
+    check_box_size(box_.length * s);  // before anything moves: the state stays the last good one
+    // Work on the contacts by the affine motion: each branch vector l changes by l*(s-1), so the
+    // springs receive -sum f . l (s - 1), with the virial of the last force evaluation.
+    deformation_work_ -= sums_.virial.trace() * (s - 1.0);
+    dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
+    box_.length *= s;
+  }
+  const bool scale = strain_rate_ != 0.0;
+  const double L = box_.length, h = 0.5 * dt_, dt = dt_;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  double* __restrict x = p_.x.data();
+  double* __restrict y = p_.y.data();
+  double* __restrict z = p_.z.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict fz = p_.fz.data();
+  const double* __restrict inv_mass = p_.inv_mass.data();
+  auto wrap = [L](double& c) {
+    if (c >= L) c -= L;
+    else if (c < 0.0) c += L;
+    if (!(c >= 0.0 && c < L)) c -= L * std::floor(c / L);  // far jumps (and c == L after round-off)
+    if (c >= L) c = 0.0;
+  };
+#pragma omp parallel for schedule(static) if (threaded_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double xi = x[i], yi = y[i], zi = z[i];
+    if (scale) {
+      xi *= s;
+      yi *= s;
+      zi *= s;
+    }
+    const double a = h * inv_mass[i];
+    const double ux = vx[i] + a * fx[i], uy = vy[i] + a * fy[i], uz = vz[i] + a * fz[i];
+    vx[i] = ux;
+    vy[i] = uy;
+    vz[i] = uz;
+    xi += ux * dt;
+    yi += uy * dt;
+    zi += uz * dt;
+    wrap(xi);
+    wrap(yi);
+    wrap(zi);
+    x[i] = xi;
+    y[i] = yi;
+    z[i] = zi;
+  }
+  if (p_.has_rotation()) kick_rotation();
 }
 
 void System::check_box_size(double length) const {
@@ -83,36 +134,40 @@ void System::check_box_size(double length) const {
 
 void System::kick() {
   const double h = 0.5 * dt_;
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = h * p_.inv_mass[i];
-    p_.vx[i] += a * p_.fx[i];
-    p_.vy[i] += a * p_.fy[i];
-    p_.vz[i] += a * p_.fz[i];
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict fz = p_.fz.data();
+  const double* __restrict inv_mass = p_.inv_mass.data();
+#pragma omp parallel for schedule(static) if (threaded_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double a = h * inv_mass[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
   }
-  if (p_.has_rotation())
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = h * p_.inv_inertia[i];
-      p_.wx[i] += a * p_.tx[i];
-      p_.wy[i] += a * p_.ty[i];
-      p_.wz[i] += a * p_.tz[i];
-    }
+  if (p_.has_rotation()) kick_rotation();
 }
 
-void System::drift() {
-  const double L = box_.length;
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    double* c[3] = {&p_.x[i], &p_.y[i], &p_.z[i]};
-    const double v[3] = {p_.vx[i], p_.vy[i], p_.vz[i]};
-    for (int a = 0; a < 3; ++a) {
-      double& x = *c[a];
-      x += v[a] * dt_;
-      if (x >= L) x -= L;
-      else if (x < 0.0) x += L;
-      if (!(x >= 0.0 && x < L)) x -= L * std::floor(x / L);  // far jumps (and x == L after round-off)
-      if (x >= L) x = 0.0;
-    }
+void System::kick_rotation() {
+  const double h = 0.5 * dt_;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
+  const double* __restrict tx = p_.tx.data();
+  const double* __restrict ty = p_.ty.data();
+  const double* __restrict tz = p_.tz.data();
+  const double* __restrict inv_inertia = p_.inv_inertia.data();
+#pragma omp parallel for schedule(static) if (threaded_)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double a = h * inv_inertia[i];
+    wx[i] += a * tx[i];
+    wy[i] += a * ty[i];
+    wz[i] += a * tz[i];
   }
 }
 
@@ -150,9 +205,23 @@ void System::check_finite() const {
   }
 }
 
+void System::sort_particles() {
+  const std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
+  permute_particles(p_, order);
+  list_.renumber(order);
+  if (counts_.size() == order.size()) {
+    std::vector<std::uint32_t> moved(counts_.size());
+    for (std::size_t i = 0; i < order.size(); ++i) moved[i] = counts_[order[i]];
+    counts_.swap(moved);
+  }
+  last_sort_step_ = step_;
+  ++sorts_;
+}
+
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) {
   if (list_.needs_rebuild(p_, box_)) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
+    if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
     list_.build(p_, box_);
   }
   ForceLoopOptions o;
@@ -167,9 +236,8 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
 }
 
 void System::step(bool measure, std::vector<ContactRecord>* records) {
-  deform();
-  kick();
-  drift();
+  threaded_ = p_.size() >= kThreadedParticles && omp_get_max_threads() > 1;
+  advance_positions();
   evaluate_forces(measure, records);
   kick();
   time_ += dt_;

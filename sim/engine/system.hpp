@@ -27,8 +27,10 @@ struct NumericalError : std::runtime_error {
 
 class System {
  public:
+  // sort_every > 0: renumber the particles in space (spatial_sort.hpp) at the first neighbour
+  // rebuild at least that many steps after the last renumbering, and before the first build.
   System(Particles particles, double box_length, const ContactParams& params, double dt,
-         double skin);
+         double skin, std::int64_t sort_every = 0);
 
   // Advances one step at the current strain rate; `measure` also gathers the full virial, the
   // per-particle contact counts and (if records is set) the per-contact data.
@@ -45,6 +47,7 @@ class System {
   double dt() const { return dt_; }
   double time() const { return time_; }
   std::int64_t step_count() const { return step_; }
+  std::int64_t spatial_sorts() const { return sorts_; }
 
   // Results of the last force evaluation.
   const ForceSums& last_sums() const { return sums_; }
@@ -61,15 +64,18 @@ class System {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
-  void deform();
+  // deform (1.), half kick (2.) and drift (3.) in one pass; kick() is 5.
+  void advance_positions();
   void kick();
-  void drift();
+  void kick_rotation();
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records);
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;
   // Throws when the box is too small for the minimum image to see every contact.
   void check_box_size(double length) const;
+  // Renumbers the particles along a Morton curve; the contact history follows them.
+  void sort_particles();
 
   Particles p_;
   PeriodicCube box_;
@@ -83,6 +89,11 @@ class System {
   double smallest_box_ = 0.0;  // 2 (a1 + a2) of the two largest particles (2 a1 when N = 1)
   double deformation_work_ = 0.0;
   double dissipated_energy_ = 0.0;
+  std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
+  double mean_radius_ = 0.0;
+  // Below this many particles the integrator's loops stay serial (OpenMP start-up costs more).
+  static constexpr std::size_t kThreadedParticles = 2000;
+  bool threaded_ = false;
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;

@@ -13,17 +13,24 @@ coarse::Snapshot export_snapshot(const System& s, const std::vector<ContactRecor
   const Particles& p = s.particles();
   const std::size_t n = p.size();
   coarse::Particles& q = snap.particles;
-  q.id = p.id;
-  q.radius = p.radius;
-  q.mass = p.mass;
+  // Particle i goes to row home[i]: every frame lists the particles in the input order.
+  const std::vector<std::uint32_t>& h = p.home;
+  q.id.resize(n);
+  q.radius.resize(n);
+  q.mass.resize(n);
   q.position.resize(n);
-  for (std::size_t i = 0; i < n; ++i) q.position[i] = {p.x[i], p.y[i], p.z[i]};
+  for (std::size_t i = 0; i < n; ++i) {
+    q.id[h[i]] = p.id[i];
+    q.radius[h[i]] = p.radius[i];
+    q.mass[h[i]] = p.mass[i];
+    q.position[h[i]] = {p.x[i], p.y[i], p.z[i]};
+  }
   if (velocities) {
     q.velocity.resize(n);
-    for (std::size_t i = 0; i < n; ++i) q.velocity[i] = {p.vx[i], p.vy[i], p.vz[i]};
+    for (std::size_t i = 0; i < n; ++i) q.velocity[h[i]] = {p.vx[i], p.vy[i], p.vz[i]};
     if (p.has_rotation()) {
       q.angular_velocity.resize(n);
-      for (std::size_t i = 0; i < n; ++i) q.angular_velocity[i] = {p.wx[i], p.wy[i], p.wz[i]};
+      for (std::size_t i = 0; i < n; ++i) q.angular_velocity[h[i]] = {p.wx[i], p.wy[i], p.wz[i]};
     }
   }
   if (contacts) {

@@ -48,6 +48,7 @@ IntegrationSpec read_integration(const toml::value& v) {
   else s.dt_over_tc = t.number_in("dt_over_tc", 0.0, 1.0, std::nullopt, true);
   s.skin = t.number_in("skin", 0.0, inf, 0.3, true);
   s.force_dt = t.boolean("force_dt", false);
+  s.sort_every = t.integer_in("sort_every", 0, std::numeric_limits<long long>::max(), 1000);
   const toml::source_location at = t.raw().at(s.dt ? "dt" : "dt_over_tc").location();
   s.dt_location = fmt::format("{}:{}", at.file_name(), at.line());
   t.reject_unknown_keys();

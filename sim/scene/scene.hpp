@@ -37,6 +37,7 @@ struct IntegrationSpec {
   std::optional<double> dt_over_tc;  // fraction of the smallest pair's contact duration
   double skin = 0.3;                 // Verlet skin (length units)
   bool force_dt = false;             // accept a dt above the stability limit
+  std::int64_t sort_every = 1000;    // renumber particles in space every this many steps (0: never)
   std::string dt_location;           // "FILE:LINE" of the dt (or dt_over_tc) key, for messages
 };
 

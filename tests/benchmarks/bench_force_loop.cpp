@@ -8,7 +8,7 @@
 using namespace mm::sim;
 
 namespace {
-System make_system(std::int64_t n, double mu, double k1_over_k) {
+System make_system(std::int64_t n, double mu, double k1_over_k, bool sort) {
   ParticleSpec spec;
   spec.count = n;
   spec.initial_volume_fraction = 0.45;  // random positions: about 3 contacts per particle
@@ -17,7 +17,7 @@ System make_system(std::int64_t n, double mu, double k1_over_k) {
   params.k1_over_k = k1_over_k;
   params.kc_over_k = 1.0;
   InitialState init = random_packing(spec, params.frictional());
-  System s(std::move(init.particles), init.box_length, params, 1e-4, 0.3);
+  System s(std::move(init.particles), init.box_length, params, 1e-4, 0.3, sort ? 1000 : 0);
   for (int i = 0; i < 20; ++i) s.step();
   return s;
 }
@@ -25,7 +25,7 @@ System make_system(std::int64_t n, double mu, double k1_over_k) {
 void BM_Step(benchmark::State& state) {
   const double mu = state.range(1) ? 0.5 : 0.0;
   const double k1 = state.range(2) ? 0.666 : 1.0;
-  System s = make_system(state.range(0), mu, k1);
+  System s = make_system(state.range(0), mu, k1, state.range(3) != 0);
   for (auto _ : state) s.step();
   // seconds per particle-step (shown with an SI prefix, e.g. 150n = 150 ns)
   state.counters["per_particle_step"] = benchmark::Counter(
@@ -35,11 +35,13 @@ void BM_Step(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Step)
-    ->ArgNames({"N", "friction", "plastic"})
-    ->Args({5000, 0, 0})->Args({5000, 0, 1})->Args({5000, 1, 0})->Args({5000, 1, 1})
+    ->ArgNames({"N", "friction", "plastic", "sorted"})
+    ->Args({5000, 0, 0, 1})->Args({5000, 0, 1, 1})->Args({5000, 1, 0, 1})->Args({5000, 1, 1, 1})
     // cost per particle-step against N (issue 7: flat within 25 % from 1e3 to 1e6)
-    ->Args({1000, 1, 1})->Args({20000, 1, 1})->Args({50000, 1, 1})->Args({200000, 1, 1})
-    ->Args({1000000, 1, 1})
+    ->Args({1000, 1, 1, 1})->Args({20000, 1, 1, 1})->Args({50000, 1, 1, 1})->Args({200000, 1, 1, 1})
+    ->Args({1000000, 1, 1, 1})
+    // the same without the spatial sorting (particles in random order)
+    ->Args({5000, 1, 1, 0})->Args({200000, 1, 1, 0})->Args({1000000, 1, 1, 0})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

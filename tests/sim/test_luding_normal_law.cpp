@@ -275,3 +275,25 @@ TEST(LudingNormalLaw, ElasticEnergyIsTheWorkOfUnloadingToSeparation) {
     EXPECT_NEAR(law.elastic_energy(delta, h2), work, 1e-6 * std::abs(work) + 1e-12) << delta;
   }
 }
+
+TEST(LudingNormalLaw, PairFactoryIsBitIdenticalToTheConstructor) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> radius(0.05, 3.0);
+  for (double k1 : {0.5, 0.666, 1.0})
+    for (double phi_f : {0.0, 0.05}) {
+      ContactParams p = paper_params(20.0);
+      p.k1_over_k = k1;
+      p.phi_f = phi_f;
+      const LudingPairFactory factory(p);
+      for (int trial = 0; trial < 200; ++trial) {
+        const double a1 = radius(rng), a2 = radius(rng), pair = a1 * a2 / (a1 + a2);
+        const LudingPairLaw want(p, pair), got = factory(pair);
+        EXPECT_EQ(got.delta_max_star, want.delta_max_star);
+        EXPECT_EQ(got.slope, want.slope);
+        EXPECT_EQ(got.elastic, want.elastic);
+        EXPECT_EQ(got.k1, want.k1);
+        EXPECT_EQ(got.k2hat, want.k2hat);
+        EXPECT_EQ(got.kc, want.kc);
+      }
+    }
+}

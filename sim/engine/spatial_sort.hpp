@@ -1,0 +1,24 @@
+#pragma once
+// Particles renumbered along a Morton (Z-order) curve of the box, so that particles close in
+// space are close in memory: the force loop then reads its neighbours' x, v, radius from cache
+// lines it has just used. The order is recomputed at neighbour rebuilds every `sort_every` steps
+// (System); outputs keep the input order through Particles::home.
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/engine/particles.hpp"
+
+namespace mm::sim {
+
+// order[new] = old: the particles sorted by the Morton code of their position in [0, L)^3, on
+// a grid of `cells` per side (a power of two up to 2^21). Ties keep their previous order.
+std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells);
+
+// Cells per side of the Morton grid: about one particle diameter each, at least 2.
+std::uint32_t morton_cells(double box_length, double mean_radius);
+
+// Moves every per-particle array (including id and home) to the new order, order[new] = old.
+void permute_particles(Particles& p, const std::vector<std::uint32_t>& order);
+
+}  // namespace mm::sim

@@ -1,0 +1,137 @@
+// Renumbering the particles in space (sim/engine/spatial_sort) is invisible in the physics: the
+// contact history follows the particles, and outputs keep the input order.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include "sim/engine/initial_packing.hpp"
+#include "sim/engine/spatial_sort.hpp"
+#include "sim/engine/system.hpp"
+#include "sim/io/snapshot_export.hpp"
+
+using namespace mm::sim;
+
+namespace {
+
+InitialState packing(std::int64_t count, std::uint64_t seed) {
+  ParticleSpec spec;
+  spec.count = count;
+  spec.initial_volume_fraction = 0.45;
+  spec.seed = seed;
+  return random_packing(spec, true);
+}
+
+ContactParams sticky_frictional_plastic() {
+  ContactParams params;  // Table 1: plastic, frictional
+  params.kc_over_k = 5.0;
+  return params;
+}
+
+// Position of every id, minimum image against a reference, for comparing two runs.
+std::unordered_map<std::int64_t, std::size_t> index_of_ids(const Particles& p) {
+  std::unordered_map<std::int64_t, std::size_t> at;
+  for (std::size_t i = 0; i < p.size(); ++i) at[p.id[i]] = i;
+  return at;
+}
+
+}  // namespace
+
+TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
+  InitialState init = packing(3000, 5);
+  const double L = init.box_length;
+  const std::uint32_t cells = morton_cells(L, 1.0);
+  EXPECT_GE(cells, L / 2.0);
+  const std::vector<std::uint32_t> order = morton_order(init.particles, L, cells);
+  std::vector<std::uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::uint32_t> identity(order.size());
+  std::iota(identity.begin(), identity.end(), 0u);
+  EXPECT_EQ(sorted, identity);
+  // Consecutive particles are close: the mean gap is a few particle sizes, against L/2 at random.
+  double gap = 0.0;
+  const Particles& p = init.particles;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const std::size_t a = order[k - 1], b = order[k];
+    double d2 = 0.0;
+    for (const auto* c : {&p.x, &p.y, &p.z}) {
+      const double d = minimum_image((*c)[a] - (*c)[b], L, 0.5 * L);
+      d2 += d * d;
+    }
+    gap += std::sqrt(d2) / static_cast<double>(order.size() - 1);
+  }
+  EXPECT_LT(gap, 0.15 * L);
+}
+
+TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
+  InitialState init = packing(500, 9);
+  Particles p = init.particles;
+  p.set_input_order();
+  const std::vector<std::uint32_t> order = morton_order(p, init.box_length, 8);
+  permute_particles(p, order);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t from = order[i];
+    EXPECT_EQ(p.id[i], init.particles.id[from]);
+    EXPECT_EQ(p.home[i], from);
+    EXPECT_EQ(p.x[i], init.particles.x[from]);
+    EXPECT_EQ(p.radius[i], init.particles.radius[from]);
+    EXPECT_EQ(p.inv_inertia[i], init.particles.inv_inertia[from]);
+  }
+}
+
+// Sorting at every neighbour rebuild against never: the same trajectory up to round-off, with
+// friction (springs change sign when a pair's row owner changes), plasticity and adhesion.
+TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
+  std::vector<Particles> final_state;
+  std::vector<std::size_t> contacts;
+  std::vector<double> pressure;
+  std::vector<std::int64_t> sorts;
+  for (std::int64_t sort_every : {0, 1}) {
+    InitialState init = packing(800, 3);
+    System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, sort_every);
+    s.set_strain_rate(-2e-3);
+    for (int step = 0; step < 1500; ++step) s.step(step == 1499);
+    final_state.push_back(s.particles());
+    contacts.push_back(s.last_sums().contacts);
+    pressure.push_back(s.last_sums().virial.trace());
+    sorts.push_back(s.spatial_sorts());
+  }
+  EXPECT_EQ(sorts[0], 0);
+  EXPECT_GT(sorts[1], 10);  // the rebuilds happened, and each one renumbered
+  EXPECT_EQ(contacts[0], contacts[1]);
+  EXPECT_NEAR(pressure[1] / pressure[0], 1.0, 1e-8);
+  const auto at = index_of_ids(final_state[1]);
+  double worst = 0.0, worst_w = 0.0, w_scale = 0.0;
+  const Particles &a = final_state[0], &b = final_state[1];
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::size_t k = at.at(a.id[i]);
+    worst = std::max({worst, std::abs(a.x[i] - b.x[k]), std::abs(a.y[i] - b.y[k]), std::abs(a.z[i] - b.z[k])});
+    worst_w = std::max(worst_w, std::abs(a.wx[i] - b.wx[k]) + std::abs(a.wy[i] - b.wy[k]) + std::abs(a.wz[i] - b.wz[k]));
+    w_scale = std::max(w_scale, std::abs(a.wx[i]) + std::abs(a.wy[i]) + std::abs(a.wz[i]));
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst_w, 1e-6 * w_scale);
+}
+
+TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
+  InitialState init = packing(600, 4);
+  const std::vector<std::int64_t> ids = init.particles.id;
+  const std::vector<double> radii = init.particles.radius;
+  System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, 1);
+  for (int step = 0; step < 50; ++step) s.step();
+  ASSERT_GT(s.spatial_sorts(), 0);
+  ASSERT_NE(s.particles().id, ids);  // renumbered inside the engine
+  std::vector<ContactRecord> records;
+  s.step(true, &records);
+  const mm::coarse::Snapshot snap = export_snapshot(s, &records, true);
+  EXPECT_EQ(snap.particles.id, ids);
+  EXPECT_EQ(snap.particles.radius, radii);
+  const auto at = index_of_ids(s.particles());
+  for (std::size_t r = 0; r < ids.size(); ++r) {
+    const std::size_t i = at.at(ids[r]);
+    EXPECT_EQ(snap.particles.position[r].x(), s.particles().x[i]);
+    EXPECT_EQ(snap.particles.velocity[r].z(), s.particles().vz[i]);
+  }
+}
