@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/engine/huge_pages.hpp"
+
 namespace mm::sim {
 
 bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) const {
@@ -48,6 +50,9 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   }
   length_at_build_ = box.length;
   ++builds_;
+  for (auto* v : {&start, &j}) keep_on_huge_pages(*v);
+  for (auto* v : {&delta_max, &xi_x, &xi_y, &xi_z}) keep_on_huge_pages(*v);
+  keep_on_huge_pages(sliding);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box) {

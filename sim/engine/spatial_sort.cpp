@@ -24,7 +24,7 @@ template <class T> void apply_order(std::vector<T>& v, const std::vector<std::ui
   if (v.empty()) return;
   scratch.resize(v.size());
   for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[order[i]];
-  v.swap(scratch);
+  std::copy(scratch.begin(), scratch.end(), v.begin());  // v keeps its memory (huge pages)
 }
 
 }  // namespace

@@ -17,7 +17,9 @@ System make_system(std::int64_t n, double mu, double k1_over_k, bool sort) {
   params.k1_over_k = k1_over_k;
   params.kc_over_k = 1.0;
   InitialState init = random_packing(spec, params.frictional());
-  System s(std::move(init.particles), init.box_length, params, 1e-4, 0.3, sort ? 1000 : 0);
+  // dt far below the contact time: the state hardly moves however many iterations a size
+  // needs, so every N is timed on the same kind of packing (about 3 contacts per particle).
+  System s(std::move(init.particles), init.box_length, params, 1e-6, 0.3, sort ? 1000 : 0);
   for (int i = 0; i < 20; ++i) s.step();
   return s;
 }
@@ -28,6 +30,8 @@ void BM_Step(benchmark::State& state) {
   System s = make_system(state.range(0), mu, k1, state.range(3) != 0);
   for (auto _ : state) s.step();
   // seconds per particle-step (shown with an SI prefix, e.g. 150n = 150 ns)
+  state.counters["contacts_per_particle"] =
+      static_cast<double>(s.last_sums().contacts) / static_cast<double>(state.range(0));
   state.counters["per_particle_step"] = benchmark::Counter(
       static_cast<double>(state.iterations() * state.range(0)),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
