@@ -180,6 +180,44 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   sums.contacts += contacts;
 }
 
+// Starts forces (and torques) at the background damping, -gamma_b v (-gamma_br omega): the
+// contacts add to them. Returns the energy the damping dissipates in a step of dt. (Serial: with
+// threads, the force loop's reduction over threads does the same in its pass.)
+double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
+  const double gb = params.gamma_b(), gbr = params.gamma_br();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  double v2 = 0.0, w2 = 0.0;
+  {
+    const double* __restrict vx = p.vx.data();
+    const double* __restrict vy = p.vy.data();
+    const double* __restrict vz = p.vz.data();
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict fz = p.fz.data();
+    for (std::int64_t i = 0; i < n; ++i) {
+      fx[i] = -gb * vx[i];
+      fy[i] = -gb * vy[i];
+      fz[i] = -gb * vz[i];
+      v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    }
+  }
+  if (p.has_rotation()) {
+    const double* __restrict wx = p.wx.data();
+    const double* __restrict wy = p.wy.data();
+    const double* __restrict wz = p.wz.data();
+    double* __restrict tx = p.tx.data();
+    double* __restrict ty = p.ty.data();
+    double* __restrict tz = p.tz.data();
+    for (std::int64_t i = 0; i < n; ++i) {
+      tx[i] = -gbr * wx[i];
+      ty[i] = -gbr * wy[i];
+      tz[i] = -gbr * wz[i];
+      w2 += wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i];
+    }
+  }
+  return (gb * v2 + gbr * w2) * dt;
+}
+
 // Splits the rows so that every thread gets about the same number of list entries.
 std::size_t row_split(const NeighborList& list, std::size_t part, std::size_t parts) {
   const std::size_t n = list.rows();
@@ -197,10 +235,12 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   const std::size_t n = p.size();
   // Threads pay only for systems big enough to amortise the reduction.
   const int threads = n >= 2000 ? std::max(1, omp_get_max_threads()) : 1;
+  double damping = 0.0;  // energy the background damping dissipates in this step
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
   std::vector<ThreadSums> sums(threads);
   if (threads == 1) {
+    damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     force_rows<Friction, Plastic, Measure>(0, n, p, list, box, params, o, out, sums[0], o.records);
@@ -209,6 +249,12 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
     ws.counts.resize(o.contact_count ? static_cast<std::size_t>(threads) * n : 0);
     ws.records.resize(threads);
+    const double gb = params.gamma_b(), gbr = params.gamma_br();
+    const double* velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
+                                 Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
+                                 Friction ? p.wz.data() : nullptr};
+    const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
+    double damping_power = 0.0;  // sum gamma v^2 of the background damping
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
@@ -223,16 +269,19 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       force_rows<Friction, Plastic, Measure>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
                                     list, box, params, o, out, sums[t], rec);
 #pragma omp barrier
-      // Reduction over threads, in a fixed order: same thread count, same result.
+      // Reduction over threads, in a fixed order (same thread count, same result), starting from
+      // the background damping: no separate pass, no extra barrier.
       double* targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                             Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
                             Friction ? p.tz.data() : nullptr};
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) reduction(+ : damping_power)
       for (std::size_t i = 0; i < n; ++i) {
         for (int a = 0; a < arrays; ++a) {
-          double s = 0.0;
+          const double v = velocity[a][i];
+          double s = -drag[a] * v;
+          damping_power += drag[a] * v * v;
           for (int u = 0; u < threads; ++u) s += ws.buffer[(static_cast<std::size_t>(u) * arrays + a) * n + i];
-          targets[a][i] += s;
+          targets[a][i] = s;
         }
         if (o.contact_count) {
           std::uint32_t c = 0;
@@ -243,6 +292,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     }
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
+    damping = damping_power * o.dt;
   }
   ForceSums total;
   double trace = 0.0;
@@ -255,47 +305,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     total.viscous_virial += s.viscous_virial;
   }
   if (!o.full_virial) total.virial.diagonal().setConstant(trace / 3.0);
+  total.dissipation += damping;
   return total;
-}
-
-// Starts forces (and torques) at the background damping, -gamma_b v (-gamma_br omega): the
-// contacts add to them. Returns the energy the damping dissipates in a step of dt.
-double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
-  const double gb = params.gamma_b(), gbr = params.gamma_br();
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const bool threaded = n >= 2000;
-  double v2 = 0.0, w2 = 0.0;
-  {
-    const double* __restrict vx = p.vx.data();
-    const double* __restrict vy = p.vy.data();
-    const double* __restrict vz = p.vz.data();
-    double* __restrict fx = p.fx.data();
-    double* __restrict fy = p.fy.data();
-    double* __restrict fz = p.fz.data();
-#pragma omp parallel for schedule(static) reduction(+ : v2) if (threaded)
-    for (std::int64_t i = 0; i < n; ++i) {
-      fx[i] = -gb * vx[i];
-      fy[i] = -gb * vy[i];
-      fz[i] = -gb * vz[i];
-      v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
-    }
-  }
-  if (p.has_rotation()) {
-    const double* __restrict wx = p.wx.data();
-    const double* __restrict wy = p.wy.data();
-    const double* __restrict wz = p.wz.data();
-    double* __restrict tx = p.tx.data();
-    double* __restrict ty = p.ty.data();
-    double* __restrict tz = p.tz.data();
-#pragma omp parallel for schedule(static) reduction(+ : w2) if (threaded)
-    for (std::int64_t i = 0; i < n; ++i) {
-      tx[i] = -gbr * wx[i];
-      ty[i] = -gbr * wy[i];
-      tz[i] = -gbr * wz[i];
-      w2 += wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i];
-    }
-  }
-  return (gb * v2 + gbr * w2) * dt;
 }
 
 }  // namespace
@@ -303,7 +314,6 @@ double start_with_background_damping(Particles& p, const ContactParams& params, 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace) {
-  const double damping = start_with_background_damping(p, params, options.dt);
   const bool plastic = params.plastic();
   const bool friction = params.frictional();
   const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records;
@@ -316,7 +326,6 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
   else if (friction) sums = run.template operator()<true, false>();
   else if (plastic) sums = run.template operator()<false, true>();
   else sums = run.template operator()<false, false>();
-  sums.dissipation += damping;
   return sums;
 }
 

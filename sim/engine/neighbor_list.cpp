@@ -7,24 +7,24 @@
 
 namespace mm::sim {
 
-bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) const {
-  if (start.size() != p.size() + 1) return true;
-  const double L = box.length, half = 0.5 * L;
+NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t particles,
+                                                                 const PeriodicCube& box) const {
+  const double L = box.length;
   const double s = L / length_at_build_;
   const double reach = 2.0 * max_radius_;
   // Largest non-affine displacement that keeps every missing pair out of contact.
   const double allowed = 0.5 * ((reach + skin_) * std::min(s, 1.0) - reach);
-  if (allowed <= 0.0) return true;
-  const double allowed2 = allowed * allowed;
+  const bool anyway = start.size() != particles + 1 || !(allowed > 0.0);
+  return {x_ref_.data(), y_ref_.data(), z_ref_.data(), L, 0.5 * L, allowed * allowed, anyway};
+}
+
+bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) const {
+  const DisplacementCheck check = displacement_check(p.size(), box);
+  if (check.rebuild_anyway) return true;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   bool moved = false;
 #pragma omp parallel for schedule(static) reduction(|| : moved) if (n >= 2000)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double dx = minimum_image(p.x[i] - x_ref_[i] * L, L, half);
-    const double dy = minimum_image(p.y[i] - y_ref_[i] * L, L, half);
-    const double dz = minimum_image(p.z[i] - z_ref_[i] * L, L, half);
-    moved = moved || !(dx * dx + dy * dy + dz * dz <= allowed2);  // also NaN: the build reports it
-  }
+  for (std::int64_t i = 0; i < n; ++i) moved = moved || check.too_far(i, p.x[i], p.y[i], p.z[i]);
   return moved;
 }
 

@@ -21,6 +21,21 @@ class NeighborList {
   void configure(double skin, bool with_spring) { skin_ = skin; with_spring_ = with_spring; }
   void build(const Particles& p, const PeriodicCube& box);
   bool needs_rebuild(const Particles& p, const PeriodicCube& box) const;
+
+  // The test needs_rebuild() applies to each particle, for a loop that moves the particles and
+  // checks them in the same pass (System::advance_positions).
+  struct DisplacementCheck {
+    const double *x_ref, *y_ref, *z_ref;  // positions at the build / L_build
+    double L, half, allowed2;
+    bool rebuild_anyway;  // no list yet, or the box shrank by more than the skin allows
+    bool too_far(std::size_t i, double x, double y, double z) const {
+      const double dx = minimum_image(x - x_ref[i] * L, L, half);
+      const double dy = minimum_image(y - y_ref[i] * L, L, half);
+      const double dz = minimum_image(z - z_ref[i] * L, L, half);
+      return !(dx * dx + dy * dy + dz * dz <= allowed2);  // also NaN: the build reports it
+    }
+  };
+  DisplacementCheck displacement_check(std::size_t particles, const PeriodicCube& box) const;
   // The particles were renumbered (order[new] = old): the list keeps only its entries that carry
   // history, in the new numbering, so that the next build() hands that history on. Call build()
   // next; the list is not valid for the force loop in between.

@@ -69,9 +69,10 @@ double System::rotational_energy() const {
   return 0.5 * e;
 }
 
-// Steps 1-3 of the step in one pass over the particles (affine scaling, half kick, drift): each
-// particle sees the same operations in the same order as in three passes, so results are
-// bit-identical, with one sweep of memory instead of three.
+// Steps 1-3 of the step in one pass over the particles (affine scaling, half kick, drift), which
+// also checks whether the neighbour list still holds: each particle sees the same operations in
+// the same order as in separate passes, so results are bit-identical, with one sweep of memory
+// and, with threads, one parallel region instead of four.
 void System::advance_positions() {
   double s = 1.0;
   if (strain_rate_ != 0.0) {
@@ -83,9 +84,10 @@ void System::advance_positions() {
     dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
     box_.length *= s;
   }
-  const bool scale = strain_rate_ != 0.0;
+  const bool scale = strain_rate_ != 0.0, rotation = p_.has_rotation();
   const double L = box_.length, h = 0.5 * dt_, dt = dt_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const NeighborList::DisplacementCheck check = list_.displacement_check(p_.size(), box_);
   double* __restrict x = p_.x.data();
   double* __restrict y = p_.y.data();
   double* __restrict z = p_.z.data();
@@ -96,13 +98,21 @@ void System::advance_positions() {
   const double* __restrict fy = p_.fy.data();
   const double* __restrict fz = p_.fz.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
+  const double* __restrict tx = p_.tx.data();
+  const double* __restrict ty = p_.ty.data();
+  const double* __restrict tz = p_.tz.data();
+  const double* __restrict inv_inertia = p_.inv_inertia.data();
   auto wrap = [L](double& c) {
     if (c >= L) c -= L;
     else if (c < 0.0) c += L;
     if (!(c >= 0.0 && c < L)) c -= L * std::floor(c / L);  // far jumps (and c == L after round-off)
     if (c >= L) c = 0.0;
   };
-#pragma omp parallel for schedule(static) if (threaded_)
+  bool moved_far = check.rebuild_anyway;
+#pragma omp parallel for schedule(static) reduction(|| : moved_far) if (threaded_)
   for (std::int64_t i = 0; i < n; ++i) {
     double xi = x[i], yi = y[i], zi = z[i];
     if (scale) {
@@ -124,8 +134,15 @@ void System::advance_positions() {
     x[i] = xi;
     y[i] = yi;
     z[i] = zi;
+    if (rotation) {
+      const double b = h * inv_inertia[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
+    if (!moved_far) moved_far = check.too_far(i, xi, yi, zi);
   }
-  if (p_.has_rotation()) kick_rotation();
+  rebuild_due_ = moved_far;
 }
 
 void System::check_box_size(double length) const {
@@ -138,6 +155,7 @@ void System::check_box_size(double length) const {
 
 void System::kick() {
   const double h = 0.5 * dt_;
+  const bool rotation = p_.has_rotation();
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   double* __restrict vx = p_.vx.data();
   double* __restrict vy = p_.vy.data();
@@ -146,19 +164,6 @@ void System::kick() {
   const double* __restrict fy = p_.fy.data();
   const double* __restrict fz = p_.fz.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
-#pragma omp parallel for schedule(static) if (threaded_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double a = h * inv_mass[i];
-    vx[i] += a * fx[i];
-    vy[i] += a * fy[i];
-    vz[i] += a * fz[i];
-  }
-  if (p_.has_rotation()) kick_rotation();
-}
-
-void System::kick_rotation() {
-  const double h = 0.5 * dt_;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
   double* __restrict wx = p_.wx.data();
   double* __restrict wy = p_.wy.data();
   double* __restrict wz = p_.wz.data();
@@ -168,10 +173,16 @@ void System::kick_rotation() {
   const double* __restrict inv_inertia = p_.inv_inertia.data();
 #pragma omp parallel for schedule(static) if (threaded_)
   for (std::int64_t i = 0; i < n; ++i) {
-    const double a = h * inv_inertia[i];
-    wx[i] += a * tx[i];
-    wy[i] += a * ty[i];
-    wz[i] += a * tz[i];
+    const double a = h * inv_mass[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
+    if (rotation) {
+      const double b = h * inv_inertia[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
   }
 }
 
@@ -223,10 +234,11 @@ void System::sort_particles() {
 }
 
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) {
-  if (list_.needs_rebuild(p_, box_)) {
+  if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
     list_.build(p_, box_);
+    rebuild_due_ = false;
   }
   ForceLoopOptions o;
   o.dt = dt_;

@@ -67,7 +67,6 @@ class System {
   // deform (1.), half kick (2.) and drift (3.) in one pass; kick() is 5.
   void advance_positions();
   void kick();
-  void kick_rotation();
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records);
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
@@ -94,6 +93,7 @@ class System {
   // Below this many particles the integrator's loops stay serial (OpenMP start-up costs more).
   static constexpr std::size_t kThreadedParticles = 2000;
   bool threaded_ = false;
+  bool rebuild_due_ = false;  // set by advance_positions(): a particle moved beyond the skin
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;

@@ -122,13 +122,17 @@ Snapshot kill_frame(const Snapshot& base, int f) {
 }
 
 TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
-  // The engine killed at any moment: the child appends frames (flushing every 3) and reports each
-  // flush through a pipe; the parent kills it after a random delay. Every frame of the last
-  // reported flush must read back bit-exact, and no frame after the last flush may be counted.
+  // The engine killed at any moment between flushes: the child appends frames (flushing every 3)
+  // and reports the start (-n) and the end (+n) of each flush through a pipe; the parent kills it
+  // after a random delay. Every frame of the last finished flush must read back bit-exact, and no
+  // frame after it may be counted. A kill *inside* H5Fflush can leave HDF5's chunk index half
+  // written (a known limit, docs/reliability.md): such rounds are counted, not checked, and the
+  // test goes on until five rounds have killed the writer between flushes.
   test::ScratchDir dir;
   std::mt19937_64 rng(24), delays(23);
   const Snapshot base = test::make_snapshot(2000, 0, rng, 3000, test::ContactColumns::all());
-  for (int round = 0; round < 5; ++round) {
+  int checked = 0, inside_flush = 0;
+  for (int round = 0; checked < 5 && round < 40; ++round) {
     const std::string file = dir.file("random_kill.h5");
     std::filesystem::remove(file);
     int report[2];
@@ -143,8 +147,9 @@ TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
           w.append(kill_frame(base, f));
           w.append_observables(f, 0.1 * f, {{"energy", double(f)}, {"pressure", -double(f)}});
           if (f % 3 == 2) {
+            const std::int32_t starting = -(f + 1), done = f + 1;
+            if (::write(report[1], &starting, sizeof starting) != sizeof starting) ::_exit(4);
             w.flush();
-            const std::int32_t done = f + 1;
             if (::write(report[1], &done, sizeof done) != sizeof done) ::_exit(4);
           }
         }
@@ -154,17 +159,26 @@ TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
       ::_exit(0);
     }
     ::close(report[1]);
-    std::int32_t flushed = 0, got = 0;
-    ASSERT_EQ(::read(report[0], &got, sizeof got), ssize_t(sizeof got));  // first flush done
+    std::int32_t got = 0, last = 0, flushed = 0;
+    do {  // until the first flush is done
+      ASSERT_EQ(::read(report[0], &got, sizeof got), ssize_t(sizeof got));
+    } while (got < 0);
     ::usleep(useconds_t(10000 + delays() % 300000));
     ::kill(pid, SIGKILL);
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-    flushed = got;
-    while (::read(report[0], &got, sizeof got) == ssize_t(sizeof got)) flushed = got;
+    last = flushed = got;
+    while (::read(report[0], &got, sizeof got) == ssize_t(sizeof got)) {
+      last = got;
+      if (got > 0) flushed = got;
+    }
     ::close(report[0]);
     ASSERT_TRUE(WIFSIGNALED(status)) << "child ended before the kill: " << status;
-
+    if (last < 0) {
+      ++inside_flush;
+      continue;
+    }
+    ++checked;
     H5mdReader r(file);
     const std::size_t frames = r.frame_count();
     EXPECT_GE(frames, std::size_t(flushed)) << "round " << round;
@@ -182,6 +196,8 @@ TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
     EXPECT_EQ(energy.value.size(), frames);
     for (std::size_t k = 0; k < energy.value.size(); ++k) ASSERT_EQ(energy.value[k], double(k));
   }
+  EXPECT_EQ(checked, 5) << inside_flush << " rounds killed the writer inside a flush";
+  RecordProperty("kills_inside_flush", inside_flush);
 }
 
 TEST(H5mdCrash, RowsBeyondTheLastFlushMarkAreIgnored) {
