@@ -38,8 +38,8 @@ std::string canonical_text(const Scene& s) {
     t += fmt::format("phase {} {} {} {} {} {} {}\n", ph.name(), opt(ph.to), opt(ph.duration),
                      opt(ph.strain_rate), opt(ph.until_kinetic_energy_below),
                      opt(ph.box_strain_rate), opt(ph.steps));
-  t += fmt::format("output {} {} {} {} {}\n", o.observables_every, o.snapshots_every, o.contacts,
-                   o.velocities, o.checkpoint_every);
+  t += fmt::format("output {} {} {} {} {} {}\n", o.observables_every, o.snapshots_every, o.contacts,
+                   o.velocities, o.checkpoint_every, o.energy_budget);
   return t;
 }
 

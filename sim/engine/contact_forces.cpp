@@ -27,8 +27,8 @@ struct ThreadSums {
 // working on different rows never write the same entry. Measure: the rare steps that also want
 // the full virial, the elastic energy, contact counts and records (the others pay nothing for them).
 // Raw __restrict pointers: through std::vector every force store could alias the positions, and
-// the compiler would reload particle i's state after each contact.
-template <bool Friction, bool Plastic, bool Measure>
+// the compiler would reload particle i's state after each contact. Budget: count the dissipation.
+template <bool Friction, bool Plastic, bool Measure, bool Budget>
 void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, NeighborList& list,
                 const PeriodicCube& box, const ContactParams& params, const ForceLoopOptions& o,
                 const ForceTarget& out, ThreadSums& sums, std::vector<ContactRecord>* records) {
@@ -102,15 +102,17 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         dmax = dmax_before;
         f_hys = law.force(delta, dmax);
         delta_max[k] = dmax;
-        if (dmax != dmax_before) slip_dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
+        if (Budget && dmax != dmax_before) slip_dissipation += law.plastic_dissipation(delta, dmax_before, dmax);
         if (Measure && o.elastic_energy) sums.elastic_energy += law.elastic_energy(delta, dmax);
       } else {
         f_hys = k2hat * delta;
         if (Measure && o.elastic_energy) sums.elastic_energy += 0.5 * k2hat * delta * delta;
       }
       const double f_n = f_hys - gamma_n * vn;
-      dashpot_power += gamma_n * vn * vn;
-      viscous_virial -= gamma_n * vn * r;
+      if constexpr (Budget) {
+        dashpot_power += gamma_n * vn * vn;
+        viscous_virial -= gamma_n * vn * r;
+      }
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
       if constexpr (Friction) {
@@ -122,8 +124,10 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         bool sliding = sliding_state[k];
         const TangentialResult tr = tangential_force(tangential, spring, sliding, nrm, v_t, o.dt, f_n, delta);
         f_t = tr.force;
-        dashpot_power += tangential.gamma_t * v_t.squaredNorm();
-        slip_dissipation += tr.slip_dissipation;
+        if constexpr (Budget) {
+          dashpot_power += tangential.gamma_t * v_t.squaredNorm();
+          slip_dissipation += tr.slip_dissipation;
+        }
         sliding_state[k] = sliding;
         xi_x[k] = spring.x();
         xi_y[k] = spring.y();
@@ -229,7 +233,7 @@ std::size_t row_split(const NeighborList& list, std::size_t part, std::size_t pa
                                   list.start.begin());
 }
 
-template <bool Friction, bool Plastic, bool Measure>
+template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
@@ -243,7 +247,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
-    force_rows<Friction, Plastic, Measure>(0, n, p, list, box, params, o, out, sums[0], o.records);
+    force_rows<Friction, Plastic, Measure, Budget>(0, n, p, list, box, params, o, out, sums[0], o.records);
   } else {
     const int arrays = Friction ? 6 : 3;
     ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
@@ -266,7 +270,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                             Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
       std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
       if (rec) rec->clear();
-      force_rows<Friction, Plastic, Measure>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
+      force_rows<Friction, Plastic, Measure, Budget>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
                                     list, box, params, o, out, sums[t], rec);
 #pragma omp barrier
       // Reduction over threads, in a fixed order (same thread count, same result), starting from
@@ -318,9 +322,11 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
   const bool friction = params.frictional();
   const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records;
   ForceSums sums;
+  // Measuring steps are rare: they always count the budget, other steps only when asked.
   auto run = [&]<bool Friction, bool Plastic>() {
-    return measure ? force_loop<Friction, Plastic, true>(p, list, box, params, options, workspace)
-                   : force_loop<Friction, Plastic, false>(p, list, box, params, options, workspace);
+    if (measure) return force_loop<Friction, Plastic, true, true>(p, list, box, params, options, workspace);
+    if (options.energy_budget) return force_loop<Friction, Plastic, false, true>(p, list, box, params, options, workspace);
+    return force_loop<Friction, Plastic, false, false>(p, list, box, params, options, workspace);
   };
   if (friction && plastic) sums = run.template operator()<true, true>();
   else if (friction) sums = run.template operator()<true, false>();

@@ -41,6 +41,8 @@ struct ForceLoopOptions {
   std::vector<std::uint32_t>* contact_count = nullptr;  // per-particle contact counts, if wanted
   std::vector<ContactRecord>* records = nullptr;  // per-contact data, if wanted
   bool elastic_energy = false;
+  // Count the dissipation (ForceSums::dissipation, viscous_virial); off, a cheaper loop skips them.
+  bool energy_budget = true;
 };
 
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.

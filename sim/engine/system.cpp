@@ -246,6 +246,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
   o.contact_count = measure ? &counts_ : nullptr;
   o.records = records;
   o.elastic_energy = measure;
+  o.energy_budget = energy_budget_;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
   dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();

@@ -8,6 +8,7 @@
 //   4. forces at x(t+dt) with the half-step velocities (contacts + background damping);
 //   5. half kick.
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -59,7 +60,11 @@ class System {
   double deformation_work() const { return deformation_work_; }
   // Energy dissipated since the start, summed term by term (ForceSums::dissipation): with
   // deformation_work() it closes the budget W = dE_kin + dE_rot + dE_elastic + dissipated.
-  double dissipated_energy() const { return dissipated_energy_; }
+  // NaN when the budget is off (set_energy_budget(false)).
+  double dissipated_energy() const { return energy_budget_ ? dissipated_energy_ : std::nan(""); }
+  // Off: the force loop skips the per-contact dissipation sums (5-10 % of a frictional step);
+  // steps that measure still count theirs, but the running total is no longer complete.
+  void set_energy_budget(bool on) { energy_budget_ = on; }
 
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
@@ -93,7 +98,8 @@ class System {
   // Below this many particles the integrator's loops stay serial (OpenMP start-up costs more).
   static constexpr std::size_t kThreadedParticles = 2000;
   bool threaded_ = false;
-  bool rebuild_due_ = false;  // set by advance_positions(): a particle moved beyond the skin
+  bool rebuild_due_ = false;
+  bool energy_budget_ = true;  // set by advance_positions(): a particle moved beyond the skin
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;

@@ -95,6 +95,7 @@ OutputSpec read_output(const toml::value& v) {
   s.contacts = t.boolean("contacts", true);
   s.velocities = t.boolean("velocities", true);
   s.checkpoint_every = t.integer_in("checkpoint_every", 0, big, 100000);
+  s.energy_budget = t.boolean("energy_budget", true);
   t.reject_unknown_keys();
   return s;
 }

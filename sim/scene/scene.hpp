@@ -47,6 +47,7 @@ struct OutputSpec {
   bool contacts = true;                   // per-contact data in snapshots
   bool velocities = true;
   std::int64_t checkpoint_every = 100000; // steps; 0: only at phase ends and on SIGINT/SIGTERM
+  bool energy_budget = true;  // count the dissipation term by term (e_dissipated_sum, e_budget_error)
 };
 
 struct Scene {

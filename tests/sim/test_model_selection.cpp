@@ -2,6 +2,7 @@
 // rotation, an elastic one no plastic history; and the contact-curve program writes the law.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -82,4 +83,30 @@ TEST(ModelSelection, ContactCurveProgramRejectsABadOverlapFileNamingTheLine) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("bad.csv:3:"), std::string::npos) << text.str();
+}
+
+TEST(ModelSelection, EnergyBudgetOffSkipsOnlyTheBookkeeping) {
+  // The dissipation sums do not feed back into the dynamics: without them the trajectory is the
+  // same bit for bit, and the running total says that it was not counted (NaN).
+  ParticleSpec spec;
+  spec.count = 400;
+  spec.initial_volume_fraction = 0.45;
+  ContactParams law;  // Table 1: frictional, plastic
+  law.kc_over_k = 5.0;
+  std::vector<double> x[2], wz[2];
+  double dissipated[2];
+  for (int budget = 0; budget < 2; ++budget) {
+    InitialState init = random_packing(spec, true);
+    System s(std::move(init.particles), init.box_length, law, 0.0037, 0.3);
+    s.set_energy_budget(budget == 1);
+    s.set_strain_rate(-1e-3);
+    for (int i = 0; i < 300; ++i) s.step(i % 100 == 99);
+    x[budget] = s.particles().x;
+    wz[budget] = s.particles().wz;
+    dissipated[budget] = s.dissipated_energy();
+  }
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(wz[0], wz[1]);
+  EXPECT_TRUE(std::isnan(dissipated[0]));
+  EXPECT_GT(dissipated[1], 0.0);
 }
