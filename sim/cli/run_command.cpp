@@ -1,7 +1,9 @@
 #include "sim/cli/run_command.hpp"
 
+#include <cstdlib>
 #include <fmt/format.h>
 #include <memory>
+#include <omp.h>
 
 #include "sim/engine/scene_runner.hpp"
 #include "sim/scene/scene.hpp"
@@ -12,7 +14,16 @@ namespace {
 struct RunCommandOptions {
   std::string scene, out;
   bool overwrite = false, quiet = false, resume = false;
+  int threads = 0;
 };
+
+// One thread unless asked: with a second OpenMP thread the step's barriers stall whenever the OS
+// gives that core to another process, 27 x slower than one thread (docs/performance.md), and on
+// an idle 2-core machine two threads gain little.
+void choose_threads(int requested) {
+  if (requested > 0) omp_set_num_threads(requested);
+  else if (std::getenv("OMP_NUM_THREADS") == nullptr) omp_set_num_threads(1);
+}
 }  // namespace
 
 void add_run_command(CLI::App& app) {
@@ -21,10 +32,14 @@ void add_run_command(CLI::App& app) {
   sub->add_option("scene", o->scene, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
   sub->add_option("--out", o->out, "Output folder: observables.csv, trajectory.h5, checkpoint.mmck")->required();
   sub->add_flag("--overwrite", o->overwrite, "Replace an earlier run's results in --out");
+  sub->add_option("--threads", o->threads,
+                  "OpenMP threads (default: OMP_NUM_THREADS if set, else 1; see docs/performance.md)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--resume", o->resume,
                 "Continue the run in --out from its checkpoint.mmck (same scene; bit-identical results)");
   sub->add_flag("--quiet", o->quiet, "No progress line");
   sub->callback([o] {
+    choose_threads(o->threads);
     const Scene scene = read_scene(o->scene);
     RunOptions options{o->out, o->overwrite, !o->quiet};
     options.resume = o->resume;
