@@ -16,7 +16,10 @@ time), snapshots only first and last, no per-contact data. Every run is
 `nice -n 19 env OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive micromacro run ...`, one at a time;
 its wall and CPU time (getrusage of the child) go to run.json, then `micromacro jam` fits phi_J.
 Runs with a run.json are skipped (a run stopped midway resumes from its checkpoint), so the
-script can be stopped and started again; --plot-only only reads what is there.
+script can be stopped and started again; --plot-only only reads what is there. Writes
+docs/figures/trade_dt.png, trade_n.png and (with both studies) trade_tables.md, and prints the
+tables. Cost here (one thread, 2026-12-14): (a) 40 runs, 870 s of CPU; (b) 31 runs, 1563 s
+(the N = 50000 run alone 639 s).
 
   /usr/bin/python3 analysis/scripts/trade_study.py --out runs/trade
   /usr/bin/python3 analysis/scripts/trade_study.py --out runs/trade --study dt --plot-only
@@ -54,7 +57,7 @@ DT_COST_REFERENCE = 50
 # default, 1000). The particles are renumbered at other steps, so the forces are summed in another
 # order; the difference, round-off at first, grows (the dynamics is chaotic) into another path
 # through the same protocol. Their scatter is the noise any single-run comparison carries.
-REALISATIONS = [None, 0, 500, 250]
+REALISATIONS = [None, 0, 500, 250, 2000, 125, 750, 4000]
 
 N_SCENE = sweep_dir / "paper_mu0.5_kc0.0.toml"
 N_RATE = 30.0
@@ -330,8 +333,9 @@ def dt_table(rows, grid):
     n_real = len(REALISATIONS)
     head = (f"Time step study: one sample (N = {DT_COUNT}, seed {DT_SEED}, mu = 0.5, kc/k = 20), {DT_RATE:g}x the "
             f"paper's strain rate; compress to 0.5, relax, compress to 0.82; phase 2 (the compression through "
-            f"jamming) analysed. Each dt in {n_real} round-off realisations (sort_every = default 1000, 0, 500, "
-            f"250: the same physics summed in another order). Reference: dt = t_c/{DT_REFERENCE}.\n"
+            f"jamming) analysed. Each dt in {n_real} round-off realisations (sort_every = "
+            f"{', '.join('1000 (default)' if v is None else str(v) for v in REALISATIONS)}: the same physics "
+            f"summed in another order). Reference: dt = t_c/{DT_REFERENCE}.\n"
             f"P* errors are (P* - P*_ref)/P*_ref on nu in [{grid[0]:.4f}, {grid[-1]:.4f}] (phi_J,ref + "
             f"{GRID_OFFSET} to {GRID_TOP}, step {GRID_STEP}): 'one run' is realisation 0 against realisation 0 "
             f"of the reference (what a single comparison gives); 'mean' is the mean curve of the "
@@ -512,6 +516,9 @@ def plot_n(per_run, rows, path):
     ax[0].errorbar([r["count"] for r in rows], [r["mean"] for r in rows],
                    yerr=[r["sd"] if math.isfinite(r["sd"]) else 0 for r in rows], fmt="s-", capsize=4,
                    color="C0", label="mean +- sd over seeds")
+    ns = [r["count"] for r in rows]
+    ax[0].fill_between(ns, [r["mean"] - r["mean_sigma"] for r in rows], [r["mean"] + r["mean_sigma"] for r in rows],
+                       color="C1", alpha=0.15, label="mean +- the fits' own sigma_with_window")
     ax[0].set(xlabel="N", ylabel="phi_J (pressure fit)", title=f"phi_J vs N (mu = 0.5, kc/k = 0, {N_RATE:g}x rate)")
     ax[0].legend(fontsize=8)
     ax[1].loglog([r["count"] for r in ok], [r["cpu"] for r in ok], "o", label="CPU s per run")
@@ -563,9 +570,8 @@ def main() -> int:
             tables.append("## (b) Particle count\n\n" + n_table(per_run, rows))
             plot_n(per_run, rows, figures / "trade_n.png")
     text = ("# Speed-accuracy trade tables (written by analysis/scripts/trade_study.py)\n\n" + "\n".join(tables))
-    if tables:
-        name = "trade_tables.md" if args.study == "both" else f"trade_tables_{args.study}.md"
-        (figures / name).write_text(text)
+    if tables and args.study == "both":   # one study alone only prints its table
+        (figures / "trade_tables.md").write_text(text)
     print(text)
     return 0
 
