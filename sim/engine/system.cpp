@@ -50,6 +50,10 @@ System::System(Particles particles, double box_length, const ContactParams& para
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
   evaluate_forces(true, nullptr);
+  // No time has passed: the first evaluation sets the plastic history of the initial overlaps
+  // (virgin loading from zero), which is part of the initial state, not energy dissipated by the
+  // run. Counting it put ~1.4 % of a run's dissipation into e_budget_error at step 0.
+  dissipated_energy_ = 0.0;
 }
 
 double System::volume_fraction() const { return particle_volume_ / box_.volume(); }
