@@ -39,9 +39,11 @@ std::uint32_t morton_cells(double box_length, double mean_radius) {
 std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells) {
   const std::size_t n = p.size();
   const double scale = cells / box_length;
+  const double last = static_cast<double>(cells - 1);
   auto cell = [&](double c) {
     const double k = std::floor(c * scale);
-    return static_cast<std::uint64_t>(std::clamp(k, 0.0, static_cast<double>(cells - 1)));
+    // NaN (a broken input the engine reports later) goes to cell 0: no undefined conversion.
+    return static_cast<std::uint64_t>(k >= 0.0 ? (k <= last ? k : last) : 0.0);
   };
   std::vector<std::uint64_t> code(n);
   for (std::size_t i = 0; i < n; ++i)
