@@ -361,6 +361,14 @@ JammingEstimate fit_joint_once(const JammingCurve& curve, FitWindow window,
   };
   at_edge = fill_common(e, problem, fit, {"phi_J", "p0", "gamma_p", "C0", "C1", "beta"}, window,
                         bootstrap, seed, map, accept);
+  // The usual reason: the two curves want different phi_J (fast compressions), and the pressure
+  // law, held at a compromise, degenerates (p0 -> 0, gamma_p -> -inf, only their product fixed).
+  const double gap = std::abs(a[0].value - b[0].value);
+  const double spread = std::hypot(a[0].sigma, b[0].sigma);
+  if (!e.ok && std::isfinite(spread) && gap > 3.0 * spread)
+    e.message += fmt::format("; the pressure and coordination fits disagree on phi_J ({:.4f} and {:.4f}, "
+                             "{:.1f} standard errors apart): no single phi_J serves both curves here",
+                             a[0].value, b[0].value, gap / spread);
   return e;
 }
 
