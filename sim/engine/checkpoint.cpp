@@ -43,16 +43,6 @@ std::string canonical_text(const Scene& s) {
   return t;
 }
 
-// Every per-particle double array, by field name (const or not, for saving and restoring).
-template <class P> auto particle_arrays(P& p) {
-  using Array = decltype(&p.x);
-  return std::vector<std::pair<std::string, Array>>{
-      {"x", &p.x},   {"y", &p.y},   {"z", &p.z},   {"vx", &p.vx}, {"vy", &p.vy}, {"vz", &p.vz},
-      {"fx", &p.fx}, {"fy", &p.fy}, {"fz", &p.fz}, {"wx", &p.wx}, {"wy", &p.wy}, {"wz", &p.wz},
-      {"tx", &p.tx}, {"ty", &p.ty}, {"tz", &p.tz}, {"radius", &p.radius}, {"mass", &p.mass},
-      {"inv_mass", &p.inv_mass}, {"inv_inertia", &p.inv_inertia}};
-}
-
 }  // namespace
 
 std::uint64_t scene_fingerprint(const Scene& scene) {
@@ -90,7 +80,7 @@ class CheckpointAccess {
     w.put("particles.home", p.home);
     w.put("system.last_sort_step", s.last_sort_step_);
     w.put("system.sorts", s.sorts_);
-    for (const auto& [name, v] : particle_arrays(p)) w.put("particles." + name, *v);
+    for (const auto& [name, v] : Particles::double_arrays(p)) w.put("particles." + name, *v);
     const NeighborList& l = s.list_;
     w.put("list.skin", l.skin_);
     w.put("list.with_spring", static_cast<std::uint8_t>(l.with_spring_));
@@ -132,7 +122,7 @@ class CheckpointAccess {
     } else {
       p.set_input_order();
     }
-    for (const auto& [name, v] : particle_arrays(p))
+    for (const auto& [name, v] : Particles::double_arrays(p))
       *v = r.array<double>("particles." + name, is_rotation_array(name) ? nr : n);
     s.box_.length = r.scalar<double>("system.box_length");
     s.step_ = r.scalar<std::int64_t>("system.step");

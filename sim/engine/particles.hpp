@@ -2,6 +2,8 @@
 // Particle state in structure-of-arrays form: the force loop streams through x, y, z, ... with
 // unit stride. Rotation arrays exist only when the scene has friction.
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace mm::sim {
@@ -33,6 +35,17 @@ struct Particles {
     for (std::size_t i = 0; i < home.size(); ++i) home[i] = static_cast<std::uint32_t>(i);
   }
   bool has_rotation() const { return !wx.empty(); }
+
+  // Every per-particle double array with its field name, for code that treats them all alike
+  // (checkpoints, spatial renumbering, huge pages). P is Particles or const Particles.
+  template <class P> static auto double_arrays(P& p) {
+    using Array = decltype(&p.x);
+    return std::vector<std::pair<std::string, Array>>{
+        {"x", &p.x},   {"y", &p.y},   {"z", &p.z},   {"vx", &p.vx}, {"vy", &p.vy}, {"vz", &p.vz},
+        {"fx", &p.fx}, {"fy", &p.fy}, {"fz", &p.fz}, {"wx", &p.wx}, {"wy", &p.wy}, {"wz", &p.wz},
+        {"tx", &p.tx}, {"ty", &p.ty}, {"tz", &p.tz}, {"radius", &p.radius}, {"mass", &p.mass},
+        {"inv_mass", &p.inv_mass}, {"inv_inertia", &p.inv_inertia}};
+  }
 
   // Mass of solid spheres of the given density from the radii already set, then the inverses.
   void set_solid_spheres(double density);

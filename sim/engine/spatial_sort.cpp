@@ -56,9 +56,7 @@ std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, s
 
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order) {
   std::vector<double> scratch;
-  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.fx, &p.fy, &p.fz, &p.wx, &p.wy, &p.wz,
-                  &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
-    apply_order(*v, order, scratch);
+  for (const auto& [name, v] : Particles::double_arrays(p)) apply_order(*v, order, scratch);
   std::vector<std::int64_t> id_scratch;
   apply_order(p.id, order, id_scratch);
   std::vector<std::uint32_t> home_scratch;

@@ -24,9 +24,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
       v->assign(rotation ? n : 0, 0.0);
   }
   p_.set_inverse_masses();  // derived from mass and radius, whatever the caller filled in
-  for (auto* v : {&p_.x, &p_.y, &p_.z, &p_.vx, &p_.vy, &p_.vz, &p_.fx, &p_.fy, &p_.fz, &p_.wx, &p_.wy,
-                  &p_.wz, &p_.tx, &p_.ty, &p_.tz, &p_.radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia})
-    back_with_huge_pages(*v, v->size());
+  for (const auto& [name, v] : Particles::double_arrays(p_)) back_with_huge_pages(*v, v->size());
   if (p_.home.size() != p_.size()) p_.set_input_order();
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double a = p_.radius[i];
