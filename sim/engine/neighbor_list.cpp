@@ -18,16 +18,6 @@ NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t par
   return {x_ref_.data(), y_ref_.data(), z_ref_.data(), L, 0.5 * L, allowed * allowed, anyway};
 }
 
-bool NeighborList::needs_rebuild(const Particles& p, const PeriodicCube& box) const {
-  const DisplacementCheck check = displacement_check(p.size(), box);
-  if (check.rebuild_anyway) return true;
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved) if (n >= 2000)
-  for (std::int64_t i = 0; i < n; ++i) moved = moved || check.too_far(i, p.x[i], p.y[i], p.z[i]);
-  return moved;
-}
-
 void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   old_start_.swap(start);
   old_j_.swap(j);
@@ -142,10 +132,6 @@ void NeighborList::transfer_history() {
     }
   }
 }
-
-}  // namespace mm::sim
-
-namespace mm::sim {
 
 void NeighborList::renumber(const std::vector<std::uint32_t>& order) {
   const std::size_t n = order.size();

@@ -20,10 +20,8 @@ class NeighborList {
   // skin: extra distance beyond contact; with_spring: keep tangential springs in the history.
   void configure(double skin, bool with_spring) { skin_ = skin; with_spring_ = with_spring; }
   void build(const Particles& p, const PeriodicCube& box);
-  bool needs_rebuild(const Particles& p, const PeriodicCube& box) const;
-
-  // The test needs_rebuild() applies to each particle, for a loop that moves the particles and
-  // checks them in the same pass (System::advance_positions).
+  // Whether the list still holds, particle by particle, for the loop that moves the particles
+  // and checks them in the same pass (System::advance_positions).
   struct DisplacementCheck {
     const double *x_ref, *y_ref, *z_ref;  // positions at the build / L_build
     double L, half, allowed2;
