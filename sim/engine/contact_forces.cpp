@@ -184,40 +184,40 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   sums.contacts += contacts;
 }
 
+// f = -gamma v for one triple of arrays (velocities and forces, or angular velocities and
+// torques); returns sum v^2.
+double damp(const std::vector<double>* const v[3], std::vector<double>* const f[3], double gamma,
+            std::int64_t n) {
+  const double* __restrict vx = v[0]->data();
+  const double* __restrict vy = v[1]->data();
+  const double* __restrict vz = v[2]->data();
+  double* __restrict fx = f[0]->data();
+  double* __restrict fy = f[1]->data();
+  double* __restrict fz = f[2]->data();
+  double v2 = 0.0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    fx[i] = -gamma * vx[i];
+    fy[i] = -gamma * vy[i];
+    fz[i] = -gamma * vz[i];
+    v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+  }
+  return v2;
+}
+
 // Starts forces (and torques) at the background damping, -gamma_b v (-gamma_br omega): the
 // contacts add to them. Returns the energy the damping dissipates in a step of dt. (Serial: with
 // threads, the force loop's reduction over threads does the same in its pass.)
 double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
   const double gb = params.gamma_b(), gbr = params.gamma_br();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  double v2 = 0.0, w2 = 0.0;
-  {
-    const double* __restrict vx = p.vx.data();
-    const double* __restrict vy = p.vy.data();
-    const double* __restrict vz = p.vz.data();
-    double* __restrict fx = p.fx.data();
-    double* __restrict fy = p.fy.data();
-    double* __restrict fz = p.fz.data();
-    for (std::int64_t i = 0; i < n; ++i) {
-      fx[i] = -gb * vx[i];
-      fy[i] = -gb * vy[i];
-      fz[i] = -gb * vz[i];
-      v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
-    }
-  }
+  const std::vector<double>* const velocity[3] = {&p.vx, &p.vy, &p.vz};
+  std::vector<double>* const force[3] = {&p.fx, &p.fy, &p.fz};
+  const double v2 = damp(velocity, force, gb, n);
+  double w2 = 0.0;
   if (p.has_rotation()) {
-    const double* __restrict wx = p.wx.data();
-    const double* __restrict wy = p.wy.data();
-    const double* __restrict wz = p.wz.data();
-    double* __restrict tx = p.tx.data();
-    double* __restrict ty = p.ty.data();
-    double* __restrict tz = p.tz.data();
-    for (std::int64_t i = 0; i < n; ++i) {
-      tx[i] = -gbr * wx[i];
-      ty[i] = -gbr * wy[i];
-      tz[i] = -gbr * wz[i];
-      w2 += wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i];
-    }
+    const std::vector<double>* const spin[3] = {&p.wx, &p.wy, &p.wz};
+    std::vector<double>* const torque[3] = {&p.tx, &p.ty, &p.tz};
+    w2 = damp(spin, torque, gbr, n);
   }
   return (gb * v2 + gbr * w2) * dt;
 }
