@@ -237,8 +237,7 @@ template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
-  // Threads pay only for systems big enough to amortise the reduction.
-  const int threads = n >= 2000 ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
   double damping = 0.0;  // energy the background damping dissipates in this step
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();

@@ -35,6 +35,10 @@ struct ForceSums {
   double viscous_virial = 0.0;
 };
 
+// Below this many particles the engine's loops stay serial: OpenMP's start-up and the reduction
+// of per-thread force arrays cost more than they save (force loop and integrator alike).
+inline constexpr std::size_t kThreadedParticles = 2000;
+
 struct ForceLoopOptions {
   double dt = 0.0;
   bool full_virial = false;                       // whole tensor (else only its trace, cheaper)

@@ -12,6 +12,40 @@
 
 namespace mm::sim {
 
+namespace {
+
+// The half kick v += (dt/2) f/m, and omega += (dt/2) tau/I with rotation, of one particle: the
+// step kicks twice (System::advance_positions and System::kick), with the same arithmetic.
+struct HalfKick {
+  double* vx; double* vy; double* vz;
+  const double* fx; const double* fy; const double* fz; const double* inv_mass;
+  double* wx; double* wy; double* wz;
+  const double* tx; const double* ty; const double* tz; const double* inv_inertia;
+  bool rotation;
+  double h;  // dt / 2
+
+  HalfKick(Particles& p, double dt)
+      : vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), fx(p.fx.data()), fy(p.fy.data()),
+        fz(p.fz.data()), inv_mass(p.inv_mass.data()), wx(p.wx.data()), wy(p.wy.data()),
+        wz(p.wz.data()), tx(p.tx.data()), ty(p.ty.data()), tz(p.tz.data()),
+        inv_inertia(p.inv_inertia.data()), rotation(p.has_rotation()), h(0.5 * dt) {}
+
+  void operator()(std::int64_t i) const {
+    const double a = h * inv_mass[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
+    if (rotation) {
+      const double b = h * inv_inertia[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
+  }
+};
+
+}  // namespace
+
 System::System(Particles particles, double box_length, const ContactParams& params, double dt,
                double skin, std::int64_t sort_every)
     : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every) {
@@ -86,27 +120,17 @@ void System::advance_positions() {
     dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
     box_.length *= s;
   }
-  const bool scale = strain_rate_ != 0.0, rotation = p_.has_rotation();
-  const double L = box_.length, h = 0.5 * dt_, dt = dt_;
+  const bool scale = strain_rate_ != 0.0;
+  const double L = box_.length, dt = dt_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const NeighborList::DisplacementCheck check = list_.displacement_check(p_.size(), box_);
+  const HalfKick half_kick(p_, dt_);
   double* __restrict x = p_.x.data();
   double* __restrict y = p_.y.data();
   double* __restrict z = p_.z.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fy = p_.fy.data();
-  const double* __restrict fz = p_.fz.data();
-  const double* __restrict inv_mass = p_.inv_mass.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  const double* __restrict tx = p_.tx.data();
-  const double* __restrict ty = p_.ty.data();
-  const double* __restrict tz = p_.tz.data();
-  const double* __restrict inv_inertia = p_.inv_inertia.data();
+  const double* vx = p_.vx.data();
+  const double* vy = p_.vy.data();
+  const double* vz = p_.vz.data();
   auto wrap = [L](double& c) {
     if (c >= L) c -= L;
     else if (c < 0.0) c += L;
@@ -122,26 +146,16 @@ void System::advance_positions() {
       yi *= s;
       zi *= s;
     }
-    const double a = h * inv_mass[i];
-    const double ux = vx[i] + a * fx[i], uy = vy[i] + a * fy[i], uz = vz[i] + a * fz[i];
-    vx[i] = ux;
-    vy[i] = uy;
-    vz[i] = uz;
-    xi += ux * dt;
-    yi += uy * dt;
-    zi += uz * dt;
+    half_kick(i);
+    xi += vx[i] * dt;
+    yi += vy[i] * dt;
+    zi += vz[i] * dt;
     wrap(xi);
     wrap(yi);
     wrap(zi);
     x[i] = xi;
     y[i] = yi;
     z[i] = zi;
-    if (rotation) {
-      const double b = h * inv_inertia[i];
-      wx[i] += b * tx[i];
-      wy[i] += b * ty[i];
-      wz[i] += b * tz[i];
-    }
     if (!moved_far) moved_far = check.too_far(i, xi, yi, zi);
   }
   rebuild_due_ = moved_far;
@@ -156,36 +170,10 @@ void System::check_box_size(double length) const {
 }
 
 void System::kick() {
-  const double h = 0.5 * dt_;
-  const bool rotation = p_.has_rotation();
+  const HalfKick half_kick(p_, dt_);
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fy = p_.fy.data();
-  const double* __restrict fz = p_.fz.data();
-  const double* __restrict inv_mass = p_.inv_mass.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  const double* __restrict tx = p_.tx.data();
-  const double* __restrict ty = p_.ty.data();
-  const double* __restrict tz = p_.tz.data();
-  const double* __restrict inv_inertia = p_.inv_inertia.data();
 #pragma omp parallel for schedule(static) if (threaded_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double a = h * inv_mass[i];
-    vx[i] += a * fx[i];
-    vy[i] += a * fy[i];
-    vz[i] += a * fz[i];
-    if (rotation) {
-      const double b = h * inv_inertia[i];
-      wx[i] += b * tx[i];
-      wy[i] += b * ty[i];
-      wz[i] += b * tz[i];
-    }
-  }
+  for (std::int64_t i = 0; i < n; ++i) half_kick(i);
 }
 
 std::string System::describe_particle(std::size_t i) const {

@@ -95,11 +95,9 @@ class System {
   double dissipated_energy_ = 0.0;
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
   double mean_radius_ = 0.0;
-  // Below this many particles the integrator's loops stay serial (OpenMP start-up costs more).
-  static constexpr std::size_t kThreadedParticles = 2000;
-  bool threaded_ = false;
-  bool rebuild_due_ = false;
-  bool energy_budget_ = true;  // set by advance_positions(): a particle moved beyond the skin
+  bool threaded_ = false;      // OpenMP in the integrator's loops (kThreadedParticles)
+  bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
+  bool energy_budget_ = true;
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;
