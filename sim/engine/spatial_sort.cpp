@@ -19,14 +19,6 @@ std::uint64_t spread_bits(std::uint64_t v) {
   return v;
 }
 
-template <class T> void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order,
-                                    std::vector<T>& scratch) {
-  if (v.empty()) return;
-  scratch.resize(v.size());
-  for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[order[i]];
-  std::copy(scratch.begin(), scratch.end(), v.begin());  // v keeps its memory (huge pages)
-}
-
 }  // namespace
 
 std::uint32_t morton_cells(double box_length, double mean_radius) {
@@ -56,11 +48,11 @@ std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, s
 
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order) {
   std::vector<double> scratch;
-  for (const auto& [name, v] : Particles::double_arrays(p)) apply_order(*v, order, scratch);
+  for (const auto& [name, v] : Particles::double_arrays(p)) permute_array(*v, order, scratch);
   std::vector<std::int64_t> id_scratch;
-  apply_order(p.id, order, id_scratch);
+  permute_array(p.id, order, id_scratch);
   std::vector<std::uint32_t> home_scratch;
-  apply_order(p.home, order, home_scratch);
+  permute_array(p.home, order, home_scratch);
 }
 
 }  // namespace mm::sim

@@ -4,6 +4,7 @@
 // lines it has just used. The order is recomputed at neighbour rebuilds every `sort_every` steps
 // (System); outputs keep the input order through Particles::home.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -20,5 +21,15 @@ std::uint32_t morton_cells(double box_length, double mean_radius);
 
 // Moves every per-particle array (including id and home) to the new order, order[new] = old.
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order);
+
+// One per-particle array to the new order (empty arrays stay empty); v keeps its memory (huge
+// pages), scratch is reused between calls.
+template <class T> void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order,
+                                      std::vector<T>& scratch) {
+  if (v.empty()) return;
+  scratch.resize(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[order[i]];
+  std::copy(scratch.begin(), scratch.end(), v.begin());
+}
 
 }  // namespace mm::sim

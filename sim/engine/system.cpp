@@ -215,9 +215,8 @@ void System::sort_particles() {
   permute_particles(p_, order);
   list_.renumber(order);
   if (counts_.size() == order.size()) {
-    std::vector<std::uint32_t> moved(counts_.size());
-    for (std::size_t i = 0; i < order.size(); ++i) moved[i] = counts_[order[i]];
-    counts_.swap(moved);
+    std::vector<std::uint32_t> scratch;
+    permute_array(counts_, order, scratch);
   }
   last_sort_step_ = step_;
   ++sorts_;
