@@ -54,6 +54,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(mm_warnings INTERFACE -Wno-restrict)
 endif()
 add_library(mm_optimise INTERFACE)
+# sqrt without errno lets the contact law vectorise; no FMA contraction keeps the force loop's
+# SIMD clones (sim/engine/contact_batch.cpp) bit-identical to the scalar loop and to MM_NATIVE.
+target_compile_options(mm_optimise INTERFACE -fno-math-errno -ffp-contract=off)
 if(MM_NATIVE)
   target_compile_options(mm_optimise INTERFACE -march=native)
 endif()

@@ -6,22 +6,12 @@
 
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
+#include "sim/engine/contact_batch.hpp"
+#include "sim/engine/force_rows.hpp"
 
 namespace mm::sim {
 
 namespace {
-
-// Where one thread accumulates forces: its own arrays, so the half list needs no atomics.
-struct ForceTarget {
-  double *fx, *fy, *fz, *tx, *ty, *tz;
-  std::uint32_t* count;  // per-particle contact counts, or null
-};
-
-struct ThreadSums {
-  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
-  double virial_trace = 0.0, elastic_energy = 0.0, dissipation = 0.0, viscous_virial = 0.0;
-  std::size_t contacts = 0;
-};
 
 // Rows [row_begin, row_end) of the half list. History entries belong to their row, so threads
 // working on different rows never write the same entry. Measure: the rare steps that also want
@@ -242,11 +232,22 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
   std::vector<ThreadSums> sums(threads);
+  if (ws.batches.size() < static_cast<std::size_t>(threads)) ws.batches.resize(threads);
+  // Ordinary steps take the batched loop; measuring steps (and tests asking for the reference)
+  // the one-pass loop, which also writes counts, records and the full virial.
+  auto rows = [&](std::size_t begin, std::size_t end, const ForceTarget& out, int t,
+                  std::vector<ContactRecord>* records) {
+    if (!Measure && !o.one_pass)
+      batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt, out, sums[t],
+                                                    ws.batches[t]);
+    else
+      force_rows<Friction, Plastic, Measure, Budget>(begin, end, p, list, box, params, o, out, sums[t], records);
+  };
   if (threads == 1) {
     damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
-    force_rows<Friction, Plastic, Measure, Budget>(0, n, p, list, box, params, o, out, sums[0], o.records);
+    rows(0, n, out, 0, o.records);
   } else {
     const int arrays = Friction ? 6 : 3;
     ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
@@ -269,8 +270,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                             Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
       std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
       if (rec) rec->clear();
-      force_rows<Friction, Plastic, Measure, Budget>(row_split(list, t, threads), row_split(list, t + 1, threads), p,
-                                    list, box, params, o, out, sums[t], rec);
+      rows(row_split(list, t, threads), row_split(list, t + 1, threads), out, t, rec);
 #pragma omp barrier
       // Reduction over threads, in a fixed order (same thread count, same result), starting from
       // the background damping: no separate pass, no extra barrier.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
+#include "sim/engine/contact_batch.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
 
@@ -47,6 +48,8 @@ struct ForceLoopOptions {
   bool elastic_energy = false;
   // Count the dissipation (ForceSums::dissipation, viscous_virial); off, a cheaper loop skips them.
   bool energy_budget = true;
+  // Run the one-pass reference loop on ordinary steps too (tests and benchmarks compare the two).
+  bool one_pass = false;
 };
 
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.
@@ -54,6 +57,7 @@ struct ForceWorkspace {
   std::vector<double> buffer;          // threads x (3 or 6) x N force/torque arrays
   std::vector<std::uint32_t> counts;   // threads x N contact counts
   std::vector<std::vector<ContactRecord>> records;
+  std::vector<ContactBatch> batches;   // one per thread
 };
 
 // Sets forces (and torques) to the background damping and adds the contact forces. With OpenMP

@@ -1,0 +1,455 @@
+#include "sim/engine/contact_batch.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/contact/luding_normal.hpp"
+
+namespace mm::sim {
+
+void ContactBatch::ensure(std::size_t entries) {
+  const std::size_t want = std::max(entries, kBlockEntries);
+  if (capacity >= want) return;
+  capacity = want;
+  for (auto* v : {&i, &j, &k, &gone}) v->resize(want);
+  for (auto* v : {&sliding_before, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z, &delta,
+                  &delta_max, &xi_x, &xi_y, &xi_z, &sliding, &dashpot_n, &dashpot_t, &viscous, &slip,
+                  &virial})
+    v->resize(want);
+}
+
+namespace {
+
+// The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
+struct LawConstants {
+  double gamma_n, k1, k2hat, kc, star_per_a12, k2hat_minus_k1, k1_plus_kc, adhesive_linear;
+  // Switches as doubles (1 or 0): the vectoriser selects on a double comparison, not on a bool.
+  double current_k2;
+  double kt, gamma_t, mu_s, mu_d, arm_shift, dt;
+  double coulomb_total;
+  double L, half;  // box length and its half, for the minimum image
+};
+
+// minimum_image() as selects, so that the vectoriser takes it.
+inline double periodic(double d, double L, double half) {
+  return d > half ? d - L : (d < -half ? d + L : d);
+}
+
+// Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's arrays.
+struct LawArrays {
+  const std::uint32_t *i, *j, *k;
+  const double *x, *y, *z, *sliding_before;
+  const double *radius, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *delta_max_before, *xi_x_before, *xi_y_before, *xi_z_before;
+  double *fx, *fy, *fz, *ti_x, *ti_y, *ti_z, *tj_x, *tj_y, *tj_z, *delta, *delta_max, *xi_x, *xi_y, *xi_z, *sliding;
+  double *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
+};
+
+// Pass 2. Every branch of the one-pass loop is a select here, with the same arithmetic on each
+// side, so the compiler runs 4 (AVX2) or 8 (AVX-512) contacts per instruction. Cloned for those
+// instruction sets and dispatched at load time: the default build runs anywhere.
+template <bool Friction, bool Plastic, bool Budget>
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
+  const std::uint32_t* __restrict I = a.i;
+  const std::uint32_t* __restrict J = a.j;
+  const std::uint32_t* __restrict K = a.k;
+  const double* __restrict X = a.x;
+  const double* __restrict Y = a.y;
+  const double* __restrict Z = a.z;
+  const double* __restrict SL0 = a.sliding_before;
+  const double* __restrict radius = a.radius;
+  const double* __restrict vx = a.vx;
+  const double* __restrict vy = a.vy;
+  const double* __restrict vz = a.vz;
+  const double* __restrict wx = a.wx;
+  const double* __restrict wy = a.wy;
+  const double* __restrict wz = a.wz;
+  const double* __restrict DM0 = a.delta_max_before;
+  const double* __restrict XI0x = a.xi_x_before;
+  const double* __restrict XI0y = a.xi_y_before;
+  const double* __restrict XI0z = a.xi_z_before;
+  double* __restrict FX = a.fx;
+  double* __restrict FY = a.fy;
+  double* __restrict FZ = a.fz;
+  double* __restrict TIx = a.ti_x;
+  double* __restrict TIy = a.ti_y;
+  double* __restrict TIz = a.ti_z;
+  double* __restrict TJx = a.tj_x;
+  double* __restrict TJy = a.tj_y;
+  double* __restrict TJz = a.tj_z;
+  double* __restrict DELTA = a.delta;
+  double* __restrict DM = a.delta_max;
+  double* __restrict XIx = a.xi_x;
+  double* __restrict XIy = a.xi_y;
+  double* __restrict XIz = a.xi_z;
+  double* __restrict SL = a.sliding;
+  double* __restrict DASH_N = a.dashpot_n;
+  double* __restrict DASH_T = a.dashpot_t;
+  double* __restrict VISC = a.viscous;
+  double* __restrict SLIP = a.slip;
+  double* __restrict VIR = a.virial;
+
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::uint32_t i = I[q], j = J[q];
+    const double dx = periodic(X[i] - X[j], c.L, c.half);
+    const double dy = periodic(Y[i] - Y[j], c.L, c.half);
+    const double dz = periodic(Z[i] - Z[j], c.L, c.half);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double ai = radius[i], aj = radius[j];
+    const double rsum = ai + aj;
+    const double delta = rsum - r;
+    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
+    const double vn = dvx * nx + dvy * ny + dvz * nz;
+
+    double f_hys;
+    if constexpr (Plastic) {
+      const double a12 = ai * aj / rsum;
+      const double star = c.star_per_a12 * a12;
+      const double slope = c.k2hat_minus_k1 / star;
+      const double before = DM0[K[q]];
+      const double loaded = delta > before ? (delta < star ? delta : star) : before;  // std::min
+      const double k2v = loaded >= star ? c.k2hat : c.k1 + slope * loaded;
+      const double f = k2v * delta - (k2v - c.k1) * loaded;
+      const double f_adhesive = -c.kc * delta;
+      // The history that puts (delta, -kc delta) on the un/reloading line (LudingPairLaw).
+      const double m = (k2v + c.kc) / (k2v - c.k1) * delta;
+      const double with_current_k2 = star < m ? star : m;
+      const double linear = c.adhesive_linear * delta;
+      const double half = 0.5 * delta;
+      const double root = half + std::sqrt(half * half + c.k1_plus_kc * delta / slope);
+      const double consistent = linear >= star ? star : root;
+      const double on_branch = c.current_k2 != 0.0 ? with_current_k2 : consistent;
+      const bool adhesive = f < f_adhesive;
+      DM[q] = adhesive ? on_branch : loaded;
+      f_hys = adhesive ? f_adhesive : f;
+    } else {
+      f_hys = c.k2hat * delta;
+    }
+    const double f_n = f_hys - c.gamma_n * vn;
+    if constexpr (Budget) {
+      DASH_N[q] = c.gamma_n * vn * vn;
+      VISC[q] = c.gamma_n * vn * r;
+    }
+    double fx = f_n * nx, fy = f_n * ny, fz = f_n * nz;
+    if constexpr (Friction) {
+      const double vi_arm = ai - c.arm_shift * delta, vj_arm = aj - c.arm_shift * delta;
+      const double ax = vi_arm * wx[i] + vj_arm * wx[j];
+      const double ay = vi_arm * wy[i] + vj_arm * wy[j];
+      const double az = vi_arm * wz[i] + vj_arm * wz[j];
+      const double rx = dvx - (ay * nz - az * ny);
+      const double ry = dvy - (az * nx - ax * nz);
+      const double rz = dvz - (ax * ny - ay * nx);
+      const double rn = rx * nx + ry * ny + rz * nz;
+      const double vtx = rx - rn * nx, vty = ry - rn * ny, vtz = rz - rn * nz;
+      // Spring rotated into the tangent plane at its old length (rotate_into_tangent_plane).
+      const std::uint32_t k = K[q];
+      const double sx = XI0x[k], sy = XI0y[k], sz = XI0z[k];
+      const double before2 = sx * sx + sy * sy + sz * sz;
+      const double sn = sx * nx + sy * ny + sz * nz;
+      const double px = sx - sn * nx, py = sy - sn * ny, pz = sz - sn * nz;
+      const double after2 = px * px + py * py + pz * pz;
+      const double scale = after2 > 0.0 ? std::sqrt(before2 / after2) : 1.0;
+      const bool keep = before2 == 0.0;
+      const bool rescale = after2 > 0.0;
+      double ex = keep ? sx : (rescale ? px * scale : px);
+      double ey = keep ? sy : (rescale ? py * scale : py);
+      double ez = keep ? sz : (rescale ? pz * scale : pz);
+      ex = ex + vtx * c.dt;
+      ey = ey + vty * c.dt;
+      ez = ez + vtz * c.dt;
+      // Trial force and the Coulomb test (tangential_force).
+      double tx = -c.kt * ex - c.gamma_t * vtx;
+      double ty = -c.kt * ey - c.gamma_t * vty;
+      double tz = -c.kt * ez - c.gamma_t * vtz;
+      const double repulsive = f_n + c.kc * delta;
+      const double limit_normal = c.coulomb_total != 0.0 ? std::fabs(f_n) : (repulsive > 0.0 ? repulsive : 0.0);
+      const double f2 = tx * tx + ty * ty + tz * tz;
+      const double was_sliding = SL0[q];  // 0 or 1, copied by pass 1: the vectoriser takes no byte gathers
+      const double limit = (was_sliding != 0.0 ? c.mu_d : c.mu_s) * limit_normal;
+      const bool slides = f2 > limit * limit;
+      const double s = c.mu_d * limit_normal / std::sqrt(f2);
+      const double gx = tx * s, gy = ty * s, gz = tz * s;
+      const double trial2 = ex * ex + ey * ey + ez * ez;
+      const double hx = -(gx + c.gamma_t * vtx) / c.kt;
+      const double hy = -(gy + c.gamma_t * vty) / c.kt;
+      const double hz = -(gz + c.gamma_t * vtz) / c.kt;
+      if constexpr (Budget) {
+        SLIP[q] = slides ? 0.5 * c.kt * (trial2 - (hx * hx + hy * hy + hz * hz)) : 0.0;
+        DASH_T[q] = c.gamma_t * (vtx * vtx + vty * vty + vtz * vtz);
+      }
+      tx = slides ? gx : tx;
+      ty = slides ? gy : ty;
+      tz = slides ? gz : tz;
+      XIx[q] = slides ? hx : ex;
+      XIy[q] = slides ? hy : ey;
+      XIz[q] = slides ? hz : ez;
+      SL[q] = slides ? 1.0 : 0.0;
+      fx += tx;
+      fy += ty;
+      fz += tz;
+      // Torques about each centre: both contact arms point against the tangential force.
+      const double nxf_x = ny * tz - nz * ty, nxf_y = nz * tx - nx * tz, nxf_z = nx * ty - ny * tx;
+      const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;
+      TIx[q] = li * nxf_x;
+      TIy[q] = li * nxf_y;
+      TIz[q] = li * nxf_z;
+      TJx[q] = lj * nxf_x;
+      TJy[q] = lj * nxf_y;
+      TJz[q] = lj * nxf_z;
+    }
+    FX[q] = fx;
+    FY[q] = fy;
+    FZ[q] = fz;
+    DELTA[q] = delta;
+    VIR[q] = fx * dx + fy * dy + fz * dz;
+  }
+}
+
+// The rows from `row` on that fit in one block (at least one: the block grows for a long row).
+std::size_t block_end(std::size_t row, std::size_t row_end, const std::uint32_t* start, ContactBatch& b) {
+  const std::size_t first = start[row];
+  if (start[row + 1] - first > b.capacity) b.ensure(start[row + 1] - first);
+  std::size_t end = row + 1;
+  while (end < row_end && start[end + 1] - first <= b.capacity) ++end;
+  return end;
+}
+
+// Pass 1 over rows [row, end): the touching entries go to the block's contact list, the others
+// to its `gone` list. Returns the number of contacts.
+template <bool Friction>
+[[gnu::noinline]] std::size_t find_contacts(std::size_t row, std::size_t end, const Particles& p,
+                                            const NeighborList& list, double L, double half,
+                                            ContactBatch& b, std::size_t& gone) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
+  const std::uint32_t* __restrict start = list.start.data();
+  const std::uint32_t* __restrict neighbour = list.j.data();
+  const std::uint8_t* __restrict sliding = list.sliding.data();
+  std::uint32_t* __restrict bi = b.i.data();
+  std::uint32_t* __restrict bj = b.j.data();
+  std::uint32_t* __restrict bk = b.k.data();
+  double* __restrict bsl = b.sliding_before.data();
+  std::uint32_t* __restrict bgone = b.gone.data();
+  std::size_t n = 0, m = 0;
+  for (; row < end; ++row) {
+    const double xi = x[row], yi = y[row], zi = z[row], ai = radius[row];
+    for (std::uint32_t k = start[row]; k < start[row + 1]; ++k) {
+      const std::uint32_t j = neighbour[k];
+      const double dx = minimum_image(xi - x[j], L, half);
+      const double dy = minimum_image(yi - y[j], L, half);
+      const double dz = minimum_image(zi - z[j], L, half);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double rsum = ai + radius[j];
+      // Written at slot n whatever the outcome; only a contact moves n on (no branch). Pass 2
+      // computes the branch vector again: cheaper than storing it here for every entry.
+      bi[n] = static_cast<std::uint32_t>(row);
+      bj[n] = j;
+      bk[n] = k;
+      if constexpr (Friction) bsl[n] = sliding[k];
+      bgone[m] = k;
+      const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
+      n += touching;
+      m += !touching;
+    }
+  }
+  gone = m;
+  return n;
+}
+
+// The step's sums, in the order the one-pass loop adds them.
+struct LocalSums {
+  double dashpot_power = 0.0, slip_dissipation = 0.0, viscous_virial = 0.0, virial_trace = 0.0;
+};
+
+// Pass 3: forces, torques and history of the block's n contacts, serially in list order,
+// summing exactly as the one-pass loop does. Local __restrict pointers: through the vectors
+// every force store could alias the block's arrays.
+template <bool Friction, bool Plastic, bool Budget>
+[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& b, const Particles& p,
+                                        NeighborList& list, const LudingPairFactory& pair_law,
+                                        const ForceTarget& out, LocalSums& sums) {
+  if (n == 0) return;
+  const double* __restrict radius = p.radius.data();
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict fz = out.fz;
+  double* __restrict tx = out.tx;
+  double* __restrict ty = out.ty;
+  double* __restrict tz = out.tz;
+  double* __restrict delta_max = list.delta_max.data();
+  double* __restrict xi_x = list.xi_x.data();
+  double* __restrict xi_y = list.xi_y.data();
+  double* __restrict xi_z = list.xi_z.data();
+  std::uint8_t* __restrict sliding = list.sliding.data();
+  const std::uint32_t* __restrict ci = b.i.data();
+  const std::uint32_t* __restrict cj = b.j.data();
+  const std::uint32_t* __restrict ck = b.k.data();
+  const double* __restrict c_fx = b.fx.data();
+  const double* __restrict c_fy = b.fy.data();
+  const double* __restrict c_fz = b.fz.data();
+  const double* __restrict c_ti_x = b.ti_x.data();
+  const double* __restrict c_ti_y = b.ti_y.data();
+  const double* __restrict c_ti_z = b.ti_z.data();
+  const double* __restrict c_tj_x = b.tj_x.data();
+  const double* __restrict c_tj_y = b.tj_y.data();
+  const double* __restrict c_tj_z = b.tj_z.data();
+  const double* __restrict c_delta = b.delta.data();
+  const double* __restrict c_dm = b.delta_max.data();
+  const double* __restrict c_xi_x = b.xi_x.data();
+  const double* __restrict c_xi_y = b.xi_y.data();
+  const double* __restrict c_xi_z = b.xi_z.data();
+  const double* __restrict c_sliding = b.sliding.data();
+  const double* __restrict c_dash_n = b.dashpot_n.data();
+  const double* __restrict c_dash_t = b.dashpot_t.data();
+  const double* __restrict c_viscous = b.viscous.data();
+  const double* __restrict c_slip = b.slip.data();
+  const double* __restrict c_virial = b.virial.data();
+  LocalSums s = sums;
+  std::size_t current = ci[0];
+  double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+  auto finish_row = [&] {
+    fx[current] += fxi;
+    fy[current] += fyi;
+    fz[current] += fzi;
+    if constexpr (Friction) {
+      tx[current] += txi;
+      ty[current] += tyi;
+      tz[current] += tzi;
+    }
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t i = ci[q];
+    const std::uint32_t j = cj[q], k = ck[q];
+    if (i != current) {
+      finish_row();
+      fxi = fyi = fzi = txi = tyi = tzi = 0.0;
+      current = i;
+    }
+    if constexpr (Plastic) {
+      const double before = delta_max[k], after = c_dm[q];
+      if (Budget && after != before) {
+        const double ai = radius[i], aj = radius[j];
+        s.slip_dissipation += pair_law(ai * aj / (ai + aj)).plastic_dissipation(c_delta[q], before, after);
+      }
+      delta_max[k] = after;
+    }
+    if constexpr (Budget) {
+      s.dashpot_power += c_dash_n[q];
+      s.viscous_virial -= c_viscous[q];
+    }
+    if constexpr (Friction) {
+      if constexpr (Budget) {
+        s.dashpot_power += c_dash_t[q];
+        s.slip_dissipation += c_slip[q];
+      }
+      sliding[k] = c_sliding[q] != 0.0;
+      xi_x[k] = c_xi_x[q];
+      xi_y[k] = c_xi_y[q];
+      xi_z[k] = c_xi_z[q];
+      txi -= c_ti_x[q];
+      tyi -= c_ti_y[q];
+      tzi -= c_ti_z[q];
+      tx[j] -= c_tj_x[q];
+      ty[j] -= c_tj_y[q];
+      tz[j] -= c_tj_z[q];
+    }
+    const double f_x = c_fx[q], f_y = c_fy[q], f_z = c_fz[q];
+    fxi += f_x;
+    fyi += f_y;
+    fzi += f_z;
+    fx[j] -= f_x;
+    fy[j] -= f_y;
+    fz[j] -= f_z;
+    s.virial_trace += c_virial[q];
+  }
+  finish_row();
+  sums = s;
+}
+
+// Entries out of contact forget their history.
+template <bool Friction, bool Plastic>
+void forget_history(std::size_t gone, const ContactBatch& b, NeighborList& list) {
+  for (std::size_t g = 0; g < gone; ++g) {
+    const std::uint32_t k = b.gone[g];
+    if constexpr (Plastic) list.delta_max[k] = 0.0;
+    if constexpr (Friction) {
+      list.xi_x[k] = list.xi_y[k] = list.xi_z[k] = 0.0;
+      list.sliding[k] = 0;
+    }
+  }
+}
+
+}  // namespace
+
+template <bool Friction, bool Plastic, bool Budget>
+void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,
+                        NeighborList& list, const PeriodicCube& box, const ContactParams& params,
+                        double dt, const ForceTarget& out, ThreadSums& sums, ContactBatch& b) {
+  const double L = box.length, half = 0.5 * L;
+  const LudingPairFactory pair_law(params);
+  const LawConstants law{params.gamma_n,
+                         params.k1(),
+                         params.k2hat(),
+                         params.kc(),
+                         pair_law.star_per_a12,
+                         params.k2hat() - params.k1(),
+                         params.k1() + params.kc(),
+                         (params.k2hat() + params.kc()) / (params.k2hat() - params.k1()),
+                         params.adhesive_update == AdhesiveUpdate::current_k2 ? 1.0 : 0.0,
+                         params.kt(),
+                         params.gamma_t(),
+                         params.mu_s,
+                         params.mu_d,
+                         params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0,
+                         dt,
+                         params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0,
+                         L,
+                         half};
+  LocalSums local;
+  std::size_t contacts = 0;
+  for (std::size_t row = row_begin; row < row_end;) {
+    const std::size_t end = block_end(row, row_end, list.start.data(), b);
+    std::size_t gone = 0;
+    const std::size_t n = find_contacts<Friction>(row, end, p, list, L, half, b, gone);
+    const LawArrays arrays{b.i.data(), b.j.data(), b.k.data(), p.x.data(), p.y.data(), p.z.data(),
+                           b.sliding_before.data(), p.radius.data(), p.vx.data(), p.vy.data(),
+                           p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
+                           list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx.data(),
+                           b.fy.data(), b.fz.data(), b.ti_x.data(), b.ti_y.data(), b.ti_z.data(),
+                           b.tj_x.data(), b.tj_y.data(), b.tj_z.data(), b.delta.data(),
+                           b.delta_max.data(), b.xi_x.data(), b.xi_y.data(), b.xi_z.data(),
+                           b.sliding.data(), b.dashpot_n.data(), b.dashpot_t.data(), b.viscous.data(),
+                           b.slip.data(), b.virial.data()};
+    contact_law<Friction, Plastic, Budget>(n, law, arrays);
+    scatter_contacts<Friction, Plastic, Budget>(n, b, p, list, pair_law, out, local);
+    forget_history<Friction, Plastic>(gone, b, list);
+    contacts += n;
+    row = end;
+  }
+  sums.dissipation += local.dashpot_power * dt + local.slip_dissipation;
+  sums.viscous_virial += local.viscous_virial;
+  sums.virial_trace += local.virial_trace;
+  sums.contacts += contacts;
+}
+
+#define MM_BATCHED_FORCE_ROWS(F, P, B)                                                             \
+  template void batched_force_rows<F, P, B>(std::size_t, std::size_t, const Particles&, NeighborList&, \
+                                            const PeriodicCube&, const ContactParams&, double,     \
+                                            const ForceTarget&, ThreadSums&, ContactBatch&);
+MM_BATCHED_FORCE_ROWS(true, true, true)
+MM_BATCHED_FORCE_ROWS(true, true, false)
+MM_BATCHED_FORCE_ROWS(true, false, true)
+MM_BATCHED_FORCE_ROWS(true, false, false)
+MM_BATCHED_FORCE_ROWS(false, true, true)
+MM_BATCHED_FORCE_ROWS(false, true, false)
+MM_BATCHED_FORCE_ROWS(false, false, true)
+MM_BATCHED_FORCE_ROWS(false, false, false)
+#undef MM_BATCHED_FORCE_ROWS
+
+}  // namespace mm::sim

@@ -1,0 +1,134 @@
+// The batched force loop of ordinary steps (sim/engine/contact_batch) against the one-pass loop
+// that measuring steps use: bit-identical forces, torques, contact history and sums, for every
+// variant of the law, on a packing that has been compressed and expanded (loading, unloading,
+// adhesive branch, sliding and broken contacts all present).
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include "sim/engine/contact_forces.hpp"
+#include "sim/engine/initial_packing.hpp"
+#include "sim/engine/system.hpp"
+
+using namespace mm::sim;
+
+namespace {
+
+struct Variant {
+  const char* name;
+  double mu, k1_over_k, kc_over_k;
+  AdhesiveUpdate update = AdhesiveUpdate::consistent_k2;
+  CoulombNormal coulomb = CoulombNormal::total;
+  TangentialArm arm = TangentialArm::contact_point;
+};
+
+// A state with history: compressed through contact, then expanded so that contacts unload,
+// stick on the adhesive branch and break.
+System worked_state(const ContactParams& params, std::int64_t count) {
+  ParticleSpec spec;
+  spec.count = count;
+  spec.initial_volume_fraction = 0.55;
+  spec.seed = 3;
+  InitialState init = random_packing(spec, params.frictional());
+  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
+  s.set_strain_rate(-2e-2);
+  for (int step = 0; step < 300; ++step) s.step();
+  s.set_strain_rate(2e-2);
+  for (int step = 0; step < 60; ++step) s.step();
+  return s;
+}
+
+struct Evaluation {
+  Particles p;
+  NeighborList list;
+  ForceSums sums;
+};
+
+Evaluation evaluate(const System& s, bool one_pass, bool budget) {
+  Evaluation e{s.particles(), s.neighbor_list(), {}};
+  ForceLoopOptions o;
+  o.dt = s.dt();
+  o.energy_budget = budget;
+  o.one_pass = one_pass;
+  ForceWorkspace ws;
+  e.sums = compute_forces(e.p, e.list, s.box(), s.params(), o, ws);
+  return e;
+}
+
+// Bitwise equality, element by element (EXPECT_EQ on doubles is exact).
+template <typename T>
+void expect_identical(const std::vector<T>& a, const std::vector<T>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == b[i]);
+  EXPECT_EQ(differ, 0u) << what << ": " << differ << " of " << a.size() << " differ";
+}
+
+void expect_same_evaluation(const System& s, bool budget) {
+  const Evaluation one = evaluate(s, true, budget), batched = evaluate(s, false, budget);
+  expect_identical(one.p.fx, batched.p.fx, "fx");
+  expect_identical(one.p.fy, batched.p.fy, "fy");
+  expect_identical(one.p.fz, batched.p.fz, "fz");
+  expect_identical(one.p.tx, batched.p.tx, "tx");
+  expect_identical(one.p.ty, batched.p.ty, "ty");
+  expect_identical(one.p.tz, batched.p.tz, "tz");
+  expect_identical(one.list.delta_max, batched.list.delta_max, "delta_max");
+  expect_identical(one.list.xi_x, batched.list.xi_x, "xi_x");
+  expect_identical(one.list.xi_y, batched.list.xi_y, "xi_y");
+  expect_identical(one.list.xi_z, batched.list.xi_z, "xi_z");
+  expect_identical(one.list.sliding, batched.list.sliding, "sliding");
+  EXPECT_EQ(one.sums.contacts, batched.sums.contacts);
+  EXPECT_EQ(one.sums.virial(0, 0), batched.sums.virial(0, 0));
+  EXPECT_EQ(one.sums.dissipation, batched.sums.dissipation);
+  EXPECT_EQ(one.sums.viscous_virial, batched.sums.viscous_virial);
+}
+
+class BatchedLoop : public ::testing::TestWithParam<Variant> {};
+
+}  // namespace
+
+TEST_P(BatchedLoop, GivesTheOnePassLoopBitForBit) {
+  const Variant& v = GetParam();
+  ContactParams params;
+  params.mu_s = params.mu_d = v.mu;
+  params.k1_over_k = v.k1_over_k;
+  params.kc_over_k = v.kc_over_k;
+  params.adhesive_update = v.update;
+  params.coulomb_normal = v.coulomb;
+  params.tangential_arm = v.arm;
+  const System s = worked_state(params, 1500);
+  // The state exercises the law's cases: contacts, broken entries, and sliding ones.
+  const NeighborList& list = s.neighbor_list();
+  std::size_t sliding = 0;
+  for (std::uint8_t state : list.sliding) sliding += state != 0;
+  EXPECT_GT(s.last_sums().contacts, 1000u);
+  EXPECT_LT(s.last_sums().contacts, list.j.size());  // entries apart, whose history is cleared
+  if (params.frictional()) {
+    EXPECT_GT(sliding, 10u);
+  }
+  expect_same_evaluation(s, true);
+  expect_same_evaluation(s, false);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryLaw, BatchedLoop,
+    ::testing::Values(Variant{"frictional_plastic_adhesive", 0.5, 0.5, 20.0},
+                      Variant{"frictional_plastic", 0.5, 0.5, 0.0},
+                      Variant{"frictional_elastic", 0.5, 1.0, 0.0},
+                      Variant{"frictionless_plastic_adhesive", 0.0, 0.5, 5.0},
+                      Variant{"frictionless_elastic", 0.0, 1.0, 0.0},
+                      Variant{"mercury_update_luding_coulomb_radius_arm", 0.3, 0.5, 5.0,
+                              AdhesiveUpdate::current_k2, CoulombNormal::repulsive,
+                              TangentialArm::radius}),
+    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+
+// With threads each one runs the batched loop on its share of the rows: still the one-pass result.
+TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const System s = worked_state(params, 3000);  // above kThreadedParticles
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  expect_same_evaluation(s, true);
+  omp_set_num_threads(saved);
+}
