@@ -12,7 +12,7 @@ void ContactBatch::ensure(std::size_t entries) {
   if (capacity >= want) return;
   capacity = want;
   for (auto* v : {&i, &j, &k, &gone}) v->resize(want);
-  for (auto* v : {&sliding_before, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z, &delta,
+  for (auto* v : {&dx, &dy, &dz, &ai, &aj, &sliding_before, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z, &delta,
                   &delta_max, &xi_x, &xi_y, &xi_z, &sliding, &dashpot_n, &dashpot_t, &viscous, &slip,
                   &virial})
     v->resize(want);
@@ -27,19 +27,13 @@ struct LawConstants {
   double current_k2;
   double kt, gamma_t, mu_s, mu_d, arm_shift, dt;
   double coulomb_total;
-  double L, half;  // box length and its half, for the minimum image
 };
-
-// minimum_image() as selects, so that the vectoriser takes it.
-inline double periodic(double d, double L, double half) {
-  return d > half ? d - L : (d < -half ? d + L : d);
-}
 
 // Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's arrays.
 struct LawArrays {
   const std::uint32_t *i, *j, *k;
-  const double *x, *y, *z, *sliding_before;
-  const double *radius, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *dx, *dy, *dz, *ai, *aj, *sliding_before;
+  const double *vx, *vy, *vz, *wx, *wy, *wz;
   const double *delta_max_before, *xi_x_before, *xi_y_before, *xi_z_before;
   double *fx, *fy, *fz, *ti_x, *ti_y, *ti_z, *tj_x, *tj_y, *tj_z, *delta, *delta_max, *xi_x, *xi_y, *xi_z, *sliding;
   double *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
@@ -54,11 +48,12 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   const std::uint32_t* __restrict I = a.i;
   const std::uint32_t* __restrict J = a.j;
   const std::uint32_t* __restrict K = a.k;
-  const double* __restrict X = a.x;
-  const double* __restrict Y = a.y;
-  const double* __restrict Z = a.z;
+  const double* __restrict DX = a.dx;
+  const double* __restrict DY = a.dy;
+  const double* __restrict DZ = a.dz;
+  const double* __restrict AI = a.ai;
+  const double* __restrict AJ = a.aj;
   const double* __restrict SL0 = a.sliding_before;
-  const double* __restrict radius = a.radius;
   const double* __restrict vx = a.vx;
   const double* __restrict vy = a.vy;
   const double* __restrict vz = a.vz;
@@ -93,13 +88,11 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
     const std::uint32_t i = I[q], j = J[q];
-    const double dx = periodic(X[i] - X[j], c.L, c.half);
-    const double dy = periodic(Y[i] - Y[j], c.L, c.half);
-    const double dz = periodic(Z[i] - Z[j], c.L, c.half);
+    const double dx = DX[q], dy = DY[q], dz = DZ[q];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv_r = 1.0 / r;
     const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    const double ai = radius[i], aj = radius[j];
+    const double ai = AI[q], aj = AJ[q];
     const double rsum = ai + aj;
     const double delta = rsum - r;
     const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
@@ -234,6 +227,11 @@ template <bool Friction>
   std::uint32_t* __restrict bi = b.i.data();
   std::uint32_t* __restrict bj = b.j.data();
   std::uint32_t* __restrict bk = b.k.data();
+  double* __restrict bdx = b.dx.data();
+  double* __restrict bdy = b.dy.data();
+  double* __restrict bdz = b.dz.data();
+  double* __restrict bai = b.ai.data();
+  double* __restrict baj = b.aj.data();
   double* __restrict bsl = b.sliding_before.data();
   std::uint32_t* __restrict bgone = b.gone.data();
   std::size_t n = 0, m = 0;
@@ -245,10 +243,16 @@ template <bool Friction>
       const double dy = minimum_image(yi - y[j], L, half);
       const double dz = minimum_image(zi - z[j], L, half);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double rsum = ai + radius[j];
-      // Written at slot n whatever the outcome; only a contact moves n on (no branch). Pass 2
-      // computes the branch vector again: cheaper than storing it here for every entry.
+      const double aj = radius[j];
+      const double rsum = ai + aj;
+      // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
+      // already in registers is stored: pass 2 would have to gather it element by element.
       bi[n] = static_cast<std::uint32_t>(row);
+      bdx[n] = dx;
+      bdy[n] = dy;
+      bdz[n] = dz;
+      bai[n] = ai;
+      baj[n] = aj;
       bj[n] = j;
       bk[n] = k;
       if constexpr (Friction) bsl[n] = sliding[k];
@@ -408,17 +412,15 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          params.mu_d,
                          params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0,
                          dt,
-                         params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0,
-                         L,
-                         half};
+                         params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0};
   LocalSums local;
   std::size_t contacts = 0;
   for (std::size_t row = row_begin; row < row_end;) {
     const std::size_t end = block_end(row, row_end, list.start.data(), b);
     std::size_t gone = 0;
     const std::size_t n = find_contacts<Friction>(row, end, p, list, L, half, b, gone);
-    const LawArrays arrays{b.i.data(), b.j.data(), b.k.data(), p.x.data(), p.y.data(), p.z.data(),
-                           b.sliding_before.data(), p.radius.data(), p.vx.data(), p.vy.data(),
+    const LawArrays arrays{b.i.data(), b.j.data(), b.k.data(), b.dx.data(), b.dy.data(), b.dz.data(),
+                           b.ai.data(), b.aj.data(), b.sliding_before.data(), p.vx.data(), p.vy.data(),
                            p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
                            list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx.data(),
                            b.fy.data(), b.fz.data(), b.ti_x.data(), b.ti_y.data(), b.ti_z.data(),

@@ -28,6 +28,7 @@ struct ContactBatch {
   std::size_t capacity = 0;
   // pass 1 -> 2: the contacts of the block
   std::vector<std::uint32_t> i, j, k;
+  std::vector<double> dx, dy, dz, ai, aj;    // branch vector x_i - x_j and the two radii
   std::vector<double> sliding_before;        // the Coulomb state, as 0 or 1
   // pass 2 -> 3: what the law gives each contact
   std::vector<double> fx, fy, fz;            // total force on i
