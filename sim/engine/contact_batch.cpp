@@ -213,7 +213,7 @@ std::size_t block_end(std::size_t row, std::size_t row_end, const std::uint32_t*
 
 // Pass 1 over rows [row, end): the touching entries go to the block's contact list, the others
 // to its `gone` list. Returns the number of contacts.
-template <bool Friction>
+template <bool Friction, bool Plastic>
 [[gnu::noinline]] std::size_t find_contacts(std::size_t row, std::size_t end, const Particles& p,
                                             const NeighborList& list, double L, double half,
                                             ContactBatch& b, std::size_t& gone) {
@@ -254,12 +254,14 @@ template <bool Friction>
       bai[n] = ai;
       baj[n] = aj;
       bj[n] = j;
-      bk[n] = k;
-      if constexpr (Friction) bsl[n] = sliding[k];
-      bgone[m] = k;
       const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
+      if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
+        bk[n] = k;
+        bgone[m] = k;
+        m += !touching;
+      }
+      if constexpr (Friction) bsl[n] = sliding[k];
       n += touching;
-      m += !touching;
     }
   }
   gone = m;
@@ -418,7 +420,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
   for (std::size_t row = row_begin; row < row_end;) {
     const std::size_t end = block_end(row, row_end, list.start.data(), b);
     std::size_t gone = 0;
-    const std::size_t n = find_contacts<Friction>(row, end, p, list, L, half, b, gone);
+    const std::size_t n = find_contacts<Friction, Plastic>(row, end, p, list, L, half, b, gone);
     const LawArrays arrays{b.i.data(), b.j.data(), b.k.data(), b.dx.data(), b.dy.data(), b.dz.data(),
                            b.ai.data(), b.aj.data(), b.sliding_before.data(), p.vx.data(), p.vy.data(),
                            p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
