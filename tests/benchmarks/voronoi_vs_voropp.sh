@@ -2,7 +2,8 @@
 # Benchmark: `micromacro voronoi` against voro++'s radical tessellation on the shared 5000-sphere
 # dense packing (radii uniform in [0.5, 1.5], LAMMPS squeeze nu 0.3 -> ~0.66, see dense_packing.in).
 # Prints the largest per-particle relative volume difference, face-count mismatches, and the CPU
-# (user+sys) and wall times of both programs: medians of RUNS alternating runs, and their ratio.
+# (user+sys, from wait4) and wall times of both programs: medians of RUNS alternating runs, and
+# their ratio.
 # Usage: voronoi_vs_voropp.sh BUILD_DIR [SHARED_DIR] [RUNS]   (work files in $WORK, default /tmp)
 set -eu
 BUILD=$(cd "$1" && pwd)
@@ -22,19 +23,31 @@ fi
 set -- $(head -1 dense5000.txt | cut -c7-)
 tail -n +2 dense5000.txt > voro_input.txt   # id x y z r, as voro++ -r reads it
 
-run_mm() { /usr/bin/time -f "%U %S %e" -o t_mm.txt "$BUILD/micromacro" voronoi dense5000.txt --out cells.csv > mm.log; }
-run_img() { /usr/bin/time -f "%U %S %e" -o t_img.txt "$BUILD/micromacro" voronoi dense5000.txt --out cells_images.csv --method images > img.log; }
-run_voro() { /usr/bin/time -f "%U %S %e" -o t_voro.txt voro++ -p -r -c "%i %v %s" "$@" voro_input.txt; }
-: > times_mm.txt; : > times_voro.txt; : > times_img.txt
-i=0
-while [ $i -lt "$RUNS" ]; do
-  run_mm; cat t_mm.txt >> times_mm.txt
-  run_voro "$@"; cat t_voro.txt >> times_voro.txt
-  run_img; cat t_img.txt >> times_img.txt
-  i=$((i + 1))
-done
+# Timing: each program is started by Python and reaped with os.wait4, whose rusage gives the
+# child's user + sys CPU time to the microsecond (/usr/bin/time prints 10 ms steps, a sixth of
+# voro++'s whole run). Order within a round: micromacro (auto), voro++, micromacro --method images.
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
+/usr/bin/python3 - "$RUNS" "$BUILD/micromacro" "$@" <<'PY'
+import os, subprocess, sys, time
+runs, mm, box = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
+programs = {
+    "mm": ([mm, "voronoi", "dense5000.txt", "--out", "cells.csv"], "mm.log"),
+    "voro": (["voro++", "-p", "-r", "-c", "%i %v %s"] + box + ["voro_input.txt"], os.devnull),
+    "img": ([mm, "voronoi", "dense5000.txt", "--out", "cells_images.csv", "--method", "images"], "img.log"),
+}
+out = {name: open(f"times_{name}.txt", "w") for name in programs}
+for _ in range(runs):
+    for name, (cmd, log) in programs.items():
+        with open(log, "w") as f:
+            t0 = time.perf_counter()
+            child = subprocess.Popen(cmd, stdout=f)
+            _, status, ru = os.wait4(child.pid, 0)
+            wall = time.perf_counter() - t0
+        if status != 0: sys.exit(f"{cmd[0]} failed (status {status})")
+        out[name].write(f"{ru.ru_utime:.6f} {ru.ru_stime:.6f} {wall:.6f}\n")
+PY
 cat mm.log img.log
-python3 - <<'PY'
+/usr/bin/python3 - <<'PY'
 import csv, statistics
 for name in ("cells.csv", "cells_images.csv"):
   mine = {int(r["id"]): r for r in csv.DictReader(open(name))}
@@ -59,7 +72,7 @@ def med(path):
 cm, wm, n = med("times_mm.txt")
 cv, wv, _ = med("times_voro.txt")
 ci, wi, _ = med("times_img.txt")
-print(f"median of {n} alternating runs (end to end: read, compute, write), cpu = user+sys:")
+print(f"median of {n} alternating runs (end to end: read, compute, write), cpu = user+sys (wait4 rusage):")
 print(f"  voro++                               cpu {cv:.3f} s wall {wv:.3f} s")
 print(f"  micromacro (auto: periodic 1-sheeted) cpu {cm:.3f} s wall {wm:.3f} s  ratio cpu {cm / cv:.2f} wall {wm / wv:.2f}")
 print(f"  micromacro --method images           cpu {ci:.3f} s wall {wi:.3f} s  ratio cpu {ci / cv:.2f} wall {wi / wv:.2f}")
