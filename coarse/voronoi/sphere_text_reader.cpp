@@ -2,46 +2,86 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <cstdio>
+#include <memory>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 namespace mm::coarse {
 
 namespace {
 
+// The whole file in one string: the lines are then views into it (no stream, no copy per line).
+std::string slurp(const std::string& path) {
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  std::string text;
+  char chunk[1 << 16];
+  for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, f.get())) > 0;) text.append(chunk, got);
+  if (std::ferror(f.get())) throw std::runtime_error(fmt::format("{}: cannot read", path));
+  return text;
+}
+
+// The characters std::istream >> std::string stops at (isspace in the "C" locale).
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
+
+// One field as std::stod read it before (whole field consumed, finite). std::from_chars gives the
+// same correctly rounded double for a plain decimal; everything else (zero and subnormal results,
+// which strtod may flag as underflow, '+', hex, inf, nan, out of range) is decided by std::stod.
+bool parse_number(std::string_view field, double& v) {
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, v);
+  if (ec == std::errc() && ptr == end && std::isnormal(v)) return true;
+  const std::string copy(field);
+  std::size_t used = 0;
+  try {
+    v = std::stod(copy, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == copy.size() && std::isfinite(v);
+}
+
 // Splits a line into numbers; false if a field is not a finite number.
-bool parse_numbers(const std::string& line, std::vector<double>& out) {
+bool parse_numbers(std::string_view line, std::vector<double>& out) {
   out.clear();
-  std::istringstream in(line);
-  std::string field;
-  while (in >> field) {
-    std::size_t used = 0;
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  for (;;) {
+    while (i < n && is_space(line[i])) ++i;
+    if (i == n) return true;
+    const std::size_t start = i;
+    while (i < n && !is_space(line[i])) ++i;
     double v = 0.0;
-    try {
-      v = std::stod(field, &used);
-    } catch (const std::exception&) {
-      return false;
-    }
-    if (used != field.size() || !std::isfinite(v)) return false;
+    if (!parse_number(line.substr(start, i - start), v)) return false;
     out.push_back(v);
   }
-  return true;
 }
 
 }  // namespace
 
 Snapshot read_sphere_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  const std::string text = slurp(path);
+  const std::string_view all(text);
   Snapshot s;
   s.source = path;
-  std::string line;
+  std::size_t pos = 0;
+  // std::getline semantics: lines end at '\n'; a last line without one still counts.
+  auto next_line = [&](std::string_view& line) {
+    if (pos >= all.size()) return false;
+    std::size_t end = all.find('\n', pos);
+    if (end == std::string_view::npos) end = all.size();
+    line = all.substr(pos, end - pos);
+    pos = end + 1;
+    return true;
+  };
+  std::string_view line;
   std::vector<double> v;
-  if (!std::getline(in, line) || line.rfind("# box", 0) != 0 || !parse_numbers(line.substr(5), v) ||
-      v.size() != 6)
+  if (!next_line(line) || line.rfind("# box", 0) != 0 || !parse_numbers(line.substr(5), v) || v.size() != 6)
     throw std::runtime_error(fmt::format("{}:1: expected `# box xmin xmax ymin ymax zmin zmax`", path));
   for (int a = 0; a < 3; ++a) {
     s.box.lo[a] = v[2 * a];
@@ -51,9 +91,14 @@ Snapshot read_sphere_text(const std::string& path) {
   }
   std::size_t columns = 0;
   Particles& p = s.particles;
-  for (std::size_t number = 2; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+  const std::size_t lines = static_cast<std::size_t>(std::count(all.begin(), all.end(), '\n')) + 1;
+  p.id.reserve(lines);
+  p.position.reserve(lines);
+  p.radius.reserve(lines);
+  for (std::size_t number = 2; next_line(line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string_view::npos || line[first] == '#') continue;
     if (!parse_numbers(line, v) || (v.size() != 4 && v.size() != 5))
       throw std::runtime_error(fmt::format("{}:{}: expected `x y z r` or `id x y z r`, got `{}`", path, number, line));
     if (columns == 0) columns = v.size();

@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 #include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/trajectory_reader.hpp"
@@ -22,21 +24,40 @@ VoronoiFileSummary write_power_cells_csv(const Snapshot& s, const PowerCells& c,
   sum.overlap_correction_inexact = c.overlap_correction_inexact;
   sum.method = c.method;
   double balls = 0.0, in_cells = 0.0, cells = 0.0;
+  // The whole CSV is formatted into one buffer with std::to_chars (same text as printf "%.17g",
+  // twice as fast as fmt's "{:.17g}" here), then written at once.
+  std::string text = "id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours\n";
+  text.reserve(text.size() + p.size() * (5 * 25 + 21));
+  char field[32];
+  auto put = [&](auto value, char after) {
+    const auto r = [&] {
+      if constexpr (std::is_floating_point_v<decltype(value)>)
+        return std::to_chars(field, field + sizeof field, value, std::chars_format::general, 17);
+      else
+        return std::to_chars(field, field + sizeof field, value);
+    }();
+    text.append(field, r.ptr);
+    text.push_back(after);
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius[i];
+    balls += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    in_cells += c.ball_volume_in_cell[i];
+    cells += c.cell_volume[i];
+    const std::int64_t id = p.id.size() == p.size() ? p.id[i] : static_cast<std::int64_t>(i);
+    put(id, ',');
+    put(r, ',');
+    put(c.cell_volume[i], ',');
+    put(c.local_volume_fraction[i], ',');
+    put(c.overlap_corrected_volume_fraction[i], ',');
+    put(c.neighbour_count[i], '\n');
+  }
   const std::string tmp = out + ".tmp";
   {
-    std::ofstream f(tmp);
+    std::ofstream f(tmp, std::ios::binary);
     if (!f) throw std::runtime_error(fmt::format("{}: cannot write", out));
-    f << "id,radius,cell_volume,local_volume_fraction,local_volume_fraction_overlap_corrected,neighbours\n";
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double r = p.radius[i];
-      balls += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-      in_cells += c.ball_volume_in_cell[i];
-      cells += c.cell_volume[i];
-      const std::int64_t id = p.id.size() == p.size() ? p.id[i] : static_cast<std::int64_t>(i);
-      f << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", id, r, c.cell_volume[i],
-                       c.local_volume_fraction[i], c.overlap_corrected_volume_fraction[i],
-                       c.neighbour_count[i]);
-    }
+    f.write(text.data(), static_cast<std::streamsize>(text.size()));
+    f.close();
     if (!f) throw std::runtime_error(fmt::format("{}: write failed", out));
   }
   std::filesystem::rename(tmp, out);
