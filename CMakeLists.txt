@@ -32,7 +32,19 @@ macro(mm_require_package name debian_package)
 endmacro()
 
 mm_require_package(Eigen3 libeigen3-dev NO_MODULE)
+# HDF5 is linked statically: Debian's shared libhdf5 needs libcurl (for its S3 driver, which we
+# never use), and curl brings 30 more libraries (TLS, Kerberos, LDAP, ...) whose loading and
+# relocation cost every run of the program about 20 ms of CPU before main, a third of voro++'s
+# whole run on 5000 spheres (docs/voronoi.md). The static archive is part of libhdf5-dev; with
+# --as-needed the unused libcurl and libcrypto it lists are not loaded at all.
+option(MM_STATIC_HDF5 "Link HDF5 statically (start-up cost, see CMakeLists.txt)" ON)
+set(HDF5_USE_STATIC_LIBRARIES ${MM_STATIC_HDF5})
+# FindHDF5 caches the library it found: forget a shared one from an older configuration.
+if(MM_STATIC_HDF5 AND HDF5_C_LIBRARY_hdf5 MATCHES "\\.so")
+  unset(HDF5_C_LIBRARY_hdf5 CACHE)
+endif()
 mm_require_package(HDF5 libhdf5-dev COMPONENTS C)
+add_link_options(LINKER:--as-needed)
 mm_require_package(CLI11 libcli11-dev CONFIG)
 mm_require_package(toml11 libtoml11-dev CONFIG)
 mm_require_package(fmt libfmt-dev CONFIG)
