@@ -2,6 +2,8 @@
 // regular triangulation and hands its tetrahedra to CellSums (power_geometry.cpp).
 #include "coarse/voronoi/power_triangulation.hpp"
 
+#include "coarse/voronoi/periodic_power_filter.hpp"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Periodic_3_regular_triangulation_3.h>
 #include <CGAL/Periodic_3_regular_triangulation_traits_3.h>
@@ -33,7 +35,41 @@ namespace p3 {
 struct Particle {
   int index = -2;
 };
-using Gt = CGAL::Periodic_3_regular_triangulation_traits_3<K>;
+using BaseGt = CGAL::Periodic_3_regular_triangulation_traits_3<K>;
+// CGAL's traits with a static filter in front of the power test with offsets
+// (periodic_power_filter.hpp); CGAL's exact filtered predicate decides what it cannot.
+class Gt : public BaseGt {
+ public:
+  using BaseGt::BaseGt;
+  class Power_side_of_oriented_power_sphere_3 {
+   public:
+    using result_type = CGAL::Oriented_side;
+    explicit Power_side_of_oriented_power_sphere_3(const Gt* gt) : gt_(gt) {}
+    // Every other form (fewer points, no offsets): CGAL's.
+    template <class... Args>
+    result_type operator()(const Args&... args) const {
+      return gt_->BaseGt::power_side_of_oriented_power_sphere_3_object()(args...);
+    }
+    result_type operator()(const Weighted_point_3& p, const Weighted_point_3& q, const Weighted_point_3& r,
+                           const Weighted_point_3& s, const Weighted_point_3& t, const Offset& op,
+                           const Offset& oq, const Offset& or_, const Offset& os, const Offset& ot) const {
+      const Iso_cuboid_3& d = gt_->get_domain();
+      // The filter translates by o * L from a domain starting at 0 (ours always does).
+      if (d.xmin() == 0 && d.ymin() == 0 && d.zmin() == 0) {
+        const double length[3] = {d.xmax(), d.ymax(), d.zmax()};
+        const int side = power::periodic_power_side_filter(p, q, r, s, t, op, oq, or_, os, ot, length);
+        if (side != power::kPowerSideUndecided) return static_cast<result_type>(side);
+      }
+      return gt_->BaseGt::power_side_of_oriented_power_sphere_3_object()(p, q, r, s, t, op, oq, or_, os, ot);
+    }
+
+   private:
+    const Gt* gt_;
+  };
+  Power_side_of_oriented_power_sphere_3 power_side_of_oriented_power_sphere_3_object() const {
+    return Power_side_of_oriented_power_sphere_3(this);
+  }
+};
 using VbDS = CGAL::Periodic_3_triangulation_ds_vertex_base_3<>;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<Particle, Gt,
                                                        CGAL::Regular_triangulation_vertex_base_3<Gt, VbDS>>;
