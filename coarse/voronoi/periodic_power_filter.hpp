@@ -44,12 +44,11 @@ inline double square(double x) { return x * x; }  // CGAL::square for double
 // T = d_lo + s_lo + P_lo, |T| <= 8 u L (1 + u). Summing T in doubles errs by <= 13 u^2 L, and the
 // last rounding by u |d + T'|: |result - D| <= u |D| + 13 u^2 L (1 + u) <= u |D| + 14 u^2 L.
 inline double translated_difference(double a, double b, int m, double L) {
-  if (m == 0) return a - b;  // one rounding, as FPG assumes
   const double s = a - b;
   const double sb = s - a;
   const double s_lo = (a - (s - sb)) + (-b - sb);
   double P, P_lo = 0.0;
-  if (m == 3 || m == -3) {
+  if (m == 3 || m == -3) [[unlikely]] {
     const double two = (m > 0 ? 2.0 : -2.0) * L, one = m > 0 ? L : -L;
     P = two + one;
     const double pb = P - two;
@@ -60,72 +59,33 @@ inline double translated_difference(double a, double b, int m, double L) {
   const double d = s + P;
   const double db = d - s;
   const double d_lo = (s - (d - db)) + (P - db);
+  // For m = 0 this is s + s_lo = a - b rounded once, i.e. s: the plain difference FPG assumes.
   return d + ((d_lo + s_lo) + P_lo);
 }
 
-}  // namespace detail
-
-// CGAL's Power_side_of_oriented_power_sphere_3(p, q, r, s, t) for the weighted points translated by
-// their offsets (p + op * L per axis): ON_POSITIVE_SIDE (1) or ON_NEGATIVE_SIDE (-1), or
-// kPowerSideUndecided. WP has x(), y(), z(), weight(); Off has x(), y(), z(). `length` holds the
-// domain lengths (domain [0, L_a) per axis, so a translation by o periods is o * L_a exactly as CGAL
-// constructs it).
-template <class WP, class Off>
-int periodic_power_side_filter(const WP& p, const WP& q, const WP& r, const WP& s, const WP& t,
-                               const Off& op, const Off& oq, const Off& or_, const Off& os, const Off& ot,
-                               const double (&length)[3]) {
-  const WP* const pts[5] = {&p, &q, &r, &s, &t};
-  const Off* const offs[5] = {&op, &oq, &or_, &os, &ot};
-  int m[4][3];
-  bool translated = false;
-  for (int k = 0; k < 4; ++k) {
-    m[k][0] = offs[k]->x() - ot.x();
-    m[k][1] = offs[k]->y() - ot.y();
-    m[k][2] = offs[k]->z() - ot.z();
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(m[k][a]) > 3) return kPowerSideUndecided;
-      translated = translated || m[k][a] != 0;
-    }
-  }
-  if (translated)  // translated_difference's bound needs the coordinates in [0, L]
-    for (const WP* w : pts)
-      if (!(w->x() >= 0.0 && w->x() <= length[0] && w->y() >= 0.0 && w->y() <= length[1] &&
-            w->z() >= 0.0 && w->z() <= length[2]))
-        return kPowerSideUndecided;
-  using detail::square;
-  using detail::translated_difference;
-  const double tx = t.x(), ty = t.y(), tz = t.z(), twt = t.weight();
-  // From here on the operations of CGAL's (Epick) static filter, in its order.
-  const double dpx = translated_difference(p.x(), tx, m[0][0], length[0]);
-  const double dpy = translated_difference(p.y(), ty, m[0][1], length[1]);
-  const double dpz = translated_difference(p.z(), tz, m[0][2], length[2]);
-  const double twt_pwt = twt - p.weight();
+// FPG's part of Epick's static filter, on the differences d[k] = point k - t and the weight
+// differences wt_w[k] = w_t - w_k (same operations in the same order), with `translated` adding
+// the condition of translated_difference's error term (see the top of this file).
+inline int power_side_from_differences(const double (&d)[4][3], const double (&twt_w)[4], bool translated,
+                                       const double (&length)[3]) {
+  const double dpx = d[0][0], dpy = d[0][1], dpz = d[0][2], twt_pwt = twt_w[0];
+  const double dqx = d[1][0], dqy = d[1][1], dqz = d[1][2], twt_qwt = twt_w[1];
+  const double drx = d[2][0], dry = d[2][1], drz = d[2][2], twt_rwt = twt_w[2];
+  const double dsx = d[3][0], dsy = d[3][1], dsz = d[3][2], twt_swt = twt_w[3];
   const double dpt = (((square(dpx) + square(dpy)) + square(dpz)) + twt_pwt);
-  const double dqx = translated_difference(q.x(), tx, m[1][0], length[0]);
-  const double dqy = translated_difference(q.y(), ty, m[1][1], length[1]);
-  const double dqz = translated_difference(q.z(), tz, m[1][2], length[2]);
-  const double twt_qwt = twt - q.weight();
   const double dqt = (((square(dqx) + square(dqy)) + square(dqz)) + twt_qwt);
-  const double drx = translated_difference(r.x(), tx, m[2][0], length[0]);
-  const double dry = translated_difference(r.y(), ty, m[2][1], length[1]);
-  const double drz = translated_difference(r.z(), tz, m[2][2], length[2]);
-  const double twt_rwt = twt - r.weight();
   const double drt = (((square(drx) + square(dry)) + square(drz)) + twt_rwt);
-  const double dsx = translated_difference(s.x(), tx, m[3][0], length[0]);
-  const double dsy = translated_difference(s.y(), ty, m[3][1], length[1]);
-  const double dsz = translated_difference(s.z(), tz, m[3][2], length[2]);
-  const double twt_swt = twt - s.weight();
   const double dst = (((square(dsx) + square(dsy)) + square(dsz)) + twt_swt);
 
   const double det = CGAL::determinant(dpx, dpy, dpz, dpt, dqx, dqy, dqz, dqt, drx, dry, drz, drt,
                                        dsx, dsy, dsz, dst);
 
-  const double max2 = std::max({std::abs(dpx), std::abs(dqx), std::abs(drx), std::abs(dsx)});
-  const double max3 = std::max({std::abs(dpy), std::abs(dqy), std::abs(dry), std::abs(dsy)});
-  const double max4 = std::max({std::abs(dpz), std::abs(dqz), std::abs(drz), std::abs(dsz)});
-  const double max5 = std::max({std::abs(twt_pwt), std::abs(twt_qwt), std::abs(twt_rwt), std::abs(twt_swt)});
-  const double max1 = std::max({max2, max3, max4});
-  const double lower_bound_1 = std::min({max2, max3, max4});
+  const double max2 = std::max(std::max(std::abs(dpx), std::abs(dqx)), std::max(std::abs(drx), std::abs(dsx)));
+  const double max3 = std::max(std::max(std::abs(dpy), std::abs(dqy)), std::max(std::abs(dry), std::abs(dsy)));
+  const double max4 = std::max(std::max(std::abs(dpz), std::abs(dqz)), std::max(std::abs(drz), std::abs(dsz)));
+  const double max5 = std::max(std::max(std::abs(twt_pwt), std::abs(twt_qwt)), std::max(std::abs(twt_rwt), std::abs(twt_swt)));
+  const double max1 = std::max(std::max(max2, max3), max4);
+  const double lower_bound_1 = std::min(std::min(max2, max3), max4);
   const double upper_bound_1 = max1;
   // CGAL's underflow and overflow guards.
   if (lower_bound_1 < 1.05893684636332247212e-59 || (max5 < 1.12134724458589890404e-118 && max5 != 0))
@@ -139,6 +99,72 @@ int periodic_power_side_filter(const WP& p, const WP& q, const WP& r, const WP& 
   if (det > eps) return -1;  // CGAL: NEGATIVE
   if (det < -eps) return 1;  // CGAL: POSITIVE
   return kPowerSideUndecided;
+}
+
+}  // namespace detail
+
+// CGAL's Power_side_of_oriented_power_sphere_3(p, q, r, s, t) for the weighted points translated by
+// their offsets (p + op * L per axis): ON_POSITIVE_SIDE (1) or ON_NEGATIVE_SIDE (-1), or
+// kPowerSideUndecided. WP has x(), y(), z(), weight(); Off has x(), y(), z(). `length` holds the
+// domain lengths (domain [0, L_a) per axis, so a translation by o periods is o * L_a exactly as CGAL
+// constructs it).
+template <class WP, class Off>
+int periodic_power_side_filter(const WP& p, const WP& q, const WP& r, const WP& s, const WP& t,
+                               const Off& op, const Off& oq, const Off& or_, const Off& os, const Off& ot,
+                               const double (&length)[3]) {
+  const WP* const pts[4] = {&p, &q, &r, &s};
+  const Off* const offs[4] = {&op, &oq, &or_, &os};
+  double d[4][3];
+  const double twt_w[4] = {t.weight() - p.weight(), t.weight() - q.weight(), t.weight() - r.weight(),
+                           t.weight() - s.weight()};
+  const double tx = t.x(), ty = t.y(), tz = t.z();
+  if (op == ot && oq == ot && or_ == ot && os == ot) {  // no translation: Epick's filter as it is
+    for (int k = 0; k < 4; ++k) {
+      d[k][0] = pts[k]->x() - tx;
+      d[k][1] = pts[k]->y() - ty;
+      d[k][2] = pts[k]->z() - tz;
+    }
+    return detail::power_side_from_differences(d, twt_w, false, length);
+  }
+  // Flat arrays of the 12 coordinates so that the compiler can vectorise the TwoSums.
+  double a[12], b[12], L[12], m[12];
+  bool inside = tx >= 0.0 && tx <= length[0] && ty >= 0.0 && ty <= length[1] && tz >= 0.0 && tz <= length[2];
+  bool three = false;
+  for (int k = 0; k < 4; ++k) {
+    const int mk[3] = {offs[k]->x() - ot.x(), offs[k]->y() - ot.y(), offs[k]->z() - ot.z()};
+    const double xk[3] = {pts[k]->x(), pts[k]->y(), pts[k]->z()}, xt[3] = {tx, ty, tz};
+    for (int c = 0; c < 3; ++c) {
+      if (mk[c] < -3 || mk[c] > 3) return kPowerSideUndecided;
+      three = three || mk[c] == 3 || mk[c] == -3;
+      // translated_difference's bound needs the coordinates in [0, L] (CGAL keeps every point of
+      // a periodic triangulation in its domain; checked all the same).
+      inside = inside && xk[c] >= 0.0 && xk[c] <= length[c];
+      a[3 * k + c] = xk[c];
+      b[3 * k + c] = xt[c];
+      L[3 * k + c] = length[c];
+      m[3 * k + c] = mk[c];
+    }
+  }
+  if (!inside) return kPowerSideUndecided;
+  if (three) [[unlikely]] {
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c)
+        d[k][c] = detail::translated_difference(a[3 * k + c], b[3 * k + c], static_cast<int>(m[3 * k + c]), L[3 * k + c]);
+  } else {
+    // translated_difference for |m| <= 2 (m L exact), the same operations.
+    double* out = &d[0][0];
+    for (int i = 0; i < 12; ++i) {
+      const double si = a[i] - b[i];
+      const double sb = si - a[i];
+      const double s_lo = (a[i] - (si - sb)) + (-b[i] - sb);
+      const double P = m[i] * L[i];
+      const double dd = si + P;
+      const double db = dd - si;
+      const double d_lo = (si - (dd - db)) + (P - db);
+      out[i] = dd + (d_lo + s_lo);
+    }
+  }
+  return detail::power_side_from_differences(d, twt_w, true, length);
 }
 
 }  // namespace mm::coarse::power

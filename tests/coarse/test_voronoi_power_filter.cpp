@@ -50,6 +50,9 @@ TEST(PeriodicPowerFilter, TranslatedDifferenceIsNearlyCorrectlyRounded) {
     const int m = static_cast<int>(rng() % 7) - 3;
     const long double exact = (static_cast<long double>(a) - b) + static_cast<long double>(m) * L;
     const double d = detail::translated_difference(a, b, m, L);
+    if (m == 0) {
+      EXPECT_EQ(d, a - b) << "no translation: the plain difference, as FPG assumes";
+    }
     const long double u = std::ldexp(1.0L, -53);
     // long double itself rounds `exact` (64-bit mantissa): allow 2^-63 |D| for that.
     EXPECT_LE(std::fabs(d - exact), u * std::fabs(exact) + 14 * u * u * L + std::ldexp(std::fabs(exact), -63))
@@ -83,6 +86,7 @@ TEST(PeriodicPowerFilter, AgreesWithCgalOnRandomConfigurations) {
           off[a] = static_cast<int>(rng() % 3) - 1;
         }
         if (trial % 7 == 0) off[a] += 1;  // shifts every offset: differences unchanged
+        if (trial % 5 == 1) off[a] = a % 2;  // all five offsets equal: the untranslated path
       }
       const double r = 0.5 + unit(rng);
       w[k] = WP(K::Point_3(x[0], x[1], x[2]), r * r);
