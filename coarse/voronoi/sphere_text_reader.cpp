@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include <sys/stat.h>
+
 namespace mm::coarse {
 
 namespace {
@@ -20,6 +22,8 @@ std::string slurp(const std::string& path) {
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw std::runtime_error(fmt::format("{}: cannot open", path));
   std::string text;
+  struct stat st;
+  if (fstat(fileno(f.get()), &st) == 0 && S_ISREG(st.st_mode)) text.reserve(static_cast<std::size_t>(st.st_size));
   char chunk[1 << 16];
   for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, f.get())) > 0;) text.append(chunk, got);
   if (std::ferror(f.get())) throw std::runtime_error(fmt::format("{}: cannot read", path));
