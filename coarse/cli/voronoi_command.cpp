@@ -2,7 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <cstdint>
+#include <cstdlib>
 #include <memory>
+
+#if defined(__GLIBC__) && defined(__linux__)
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 #include "coarse/voronoi/voronoi_file.hpp"
 
@@ -22,7 +30,41 @@ PowerCellMethod method_named(const std::string& name) {
   return PowerCellMethod::automatic;
 }
 
+// The triangulation is many small blocks (cells, vertices, hidden-point lists), about 6 MB for
+// 5000 spheres, and the kernel's first touch of each 4 KB page was the largest part of the system
+// time (1400 of the run's 1850 page faults). What glibc's `glibc.malloc.hugetlb=1` tunable does,
+// for this command only: the heap grows in 32 MB steps and its first step is on transparent huge
+// pages (THP's `madvise` mode, Debian's default). Measured on 5000 spheres (21 alternating runs):
+// 1850 -> 750 page faults, CPU 106 -> 90 ms (user time drops too: fewer TLB misses). A hint:
+// without THP the heap is merely reserved in bigger steps.
+void* heap_filler = nullptr;  // kept reachable: not a leak
+
+void heap_on_huge_pages() {
+#if defined(__GLIBC__) && defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::size_t step = std::size_t{32} << 20;  // glibc's largest mmap threshold
+  constexpr std::size_t probe_size = std::size_t{1} << 20;
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  mallopt(M_TOP_PAD, static_cast<int>(step));
+  mallopt(M_MMAP_THRESHOLD, static_cast<int>(step));  // large blocks from the heap as well
+  void* probe = std::malloc(probe_size);  // makes the heap grow by `step` now
+  if (probe == nullptr) return;
+  const auto at = reinterpret_cast<std::uintptr_t>(probe);
+  const auto top = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  std::free(probe);  // back into the top chunk, which starts at `at` again
+  if (top <= at || top - at > 2 * step) return;  // not glibc's brk heap (a sanitizer's allocator)
+  // Huge pages only where nothing has been touched: malloc wrote the top chunk's header just past
+  // the probe, and a 2 MB range with one 4 KB page in it stays on 4 KB pages.
+  const std::uintptr_t begin = (at + probe_size + 4096 + huge - 1) & ~(huge - 1), end = top & ~(huge - 1);
+  if (end <= begin) return;
+  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // failure is harmless
+  // A block up to `begin`, never touched (no memory) and never freed, makes what follows start on
+  // the first huge page.
+  heap_filler = std::malloc(begin - at - 64);
+#endif
+}
+
 void run_voronoi(const VoronoiOptions& o) {
+  heap_on_huge_pages();
   const VoronoiFileSummary s = voronoi_file(o.input, o.frame, o.out, method_named(o.method));
   fmt::print("wrote {} ({} particles, {} hidden, method {})\n", o.out, s.particles, s.hidden, s.method);
   fmt::print("global volume fraction {:.10g} (sum of ball volumes / box volume)\n", s.volume_fraction);
