@@ -143,12 +143,13 @@ void H5mdReader::Impl::open() {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + ": not a readable HDF5 file");
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t f = h5::open_for_reading(path);
   if (f < 0) {
     // HDF5 locks a file open for writing: say so rather than calling a live run's file corrupt.
     if (h5::innermost_error().find("unable to lock file") != std::string::npos)
-      h5::fail(path, "is open for writing by another process (HDF5 file lock); read it after the "
-                     "writer closes, or set HDF5_USE_FILE_LOCKING=FALSE to read a flushed state");
+      h5::fail(path, "is open for writing by another process (HDF5 file lock: a writer not in "
+                     "SWMR mode, e.g. one continuing a file of the older format); read it after "
+                     "the writer closes");
     h5::fail(path, "not a readable HDF5 file (truncated or corrupt?)");
   }
   file = Hid(f, H5Fclose);
@@ -201,6 +202,12 @@ void H5mdReader::Impl::count_frames() {
   for (const char* e : {"edges", "offset", "tilt"}) add_element(B + "/" + e);
   if (contacts)
     for (const char* e : {"step", "time", "count", "offset"}) series.push_back(C + "/" + e);
+  // Our writer marks what its last flush()/close() completed; later rows are not trusted. Read
+  // first: a live writer raises it only after the rows it counts are written (SWMR reading).
+  std::int64_t complete = 0;
+  Hid all = h5::open_group(file.get(), P, path);
+  const bool marked =
+      h5::read_attr_scalar(all.get(), h5md::kCompleteFrames, H5T_NATIVE_INT64, &complete, path);
   hsize_t shortest = std::numeric_limits<hsize_t>::max();
   for (const auto& s : series) {
     // step/time may be scalars in foreign H5MD files (fixed interval): those do not count frames.
@@ -209,11 +216,7 @@ void H5mdReader::Impl::count_frames() {
     if (d.empty()) continue;
     shortest = std::min(shortest, d[0]);
   }
-  // Our writer marks what its last flush()/close() completed; later rows are not trusted.
-  std::int64_t complete = 0;
-  Hid all = h5::open_group(file.get(), P, path);
-  if (h5::read_attr_scalar(all.get(), h5md::kCompleteFrames, H5T_NATIVE_INT64, &complete, path))
-    shortest = std::min(shortest, hsize_t(std::max<std::int64_t>(complete, 0)));
+  if (marked) shortest = std::min(shortest, hsize_t(std::max<std::int64_t>(complete, 0)));
   frames = std::size_t(shortest);
 }
 
@@ -370,6 +373,11 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
     throw std::runtime_error(r.path + ": no observable '" + name + "'");
   const std::string vp = g + "/value";
   Hid ds = h5::open_dataset(r.file.get(), vp, r.path);
+  // The mark first (see count_frames).
+  Hid group = h5::open_group(r.file.get(), g, r.path);
+  std::int64_t complete = 0;
+  const bool marked =
+      h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path);
   const auto d = h5::dims_of(ds.get(), r.path, vp);
   if (d.size() != 1) r.fail(vp + " must be one-dimensional [samples]");
   // A writer killed between flushes may leave step/time shorter than value: keep full rows only.
@@ -380,10 +388,7 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
     const auto sdims = h5::dims_of(sd.get(), r.path, p);
     if (!sdims.empty()) len = std::min(len, sdims[0]);
   }
-  Hid group = h5::open_group(r.file.get(), g, r.path);
-  std::int64_t complete = 0;
-  if (h5::read_attr_scalar(group.get(), h5md::kCompleteRows, H5T_NATIVE_INT64, &complete, r.path))
-    len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
+  if (marked) len = std::min(len, hsize_t(std::max<std::int64_t>(complete, 0)));
   Series out;
   h5::check_read_size(ds.get(), len, sizeof(double), r.path, vp);
   out.value.resize(len);
@@ -398,9 +403,9 @@ bool is_h5md_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return false;
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  // A file locked by a running writer cannot be looked into: call it ours, so that format
-  // detection hands it to H5mdReader, whose error names the lock.
+  const hid_t f = h5::open_for_reading(path);
+  // A file locked by a running (non-SWMR) writer cannot be looked into: call it ours, so that
+  // format detection hands it to H5mdReader, whose error names the lock.
   if (f < 0) return h5::innermost_error().find("unable to lock file") != std::string::npos;
   Hid file(f, H5Fclose);
   return h5::object_type(f, "/h5md") == H5O_TYPE_GROUP;

@@ -51,8 +51,9 @@ class H5mdReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// Content check (HDF5 signature + /h5md group); false for missing or unreadable files. An HDF5
-// file locked by a running writer counts as H5MD (H5mdReader then reports the lock).
+// Content check (HDF5 signature + /h5md group); false for missing or unreadable files. A file in
+// SWMR mode (a running or killed H5mdWriter's) is looked into by SWMR reading; one locked by a
+// writer that has not started SWMR writing counts as H5MD (H5mdReader then reports the lock).
 bool is_h5md_file(const std::string& path);
 
 }  // namespace mm::coarse

@@ -24,16 +24,20 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
   w.path = path;
   w.opt = options;
   std::error_code ec;
-  if (!options.overwrite && std::filesystem::exists(path, ec))
+  const bool exists = std::filesystem::exists(path, ec);
+  if (!options.overwrite && exists)
     throw std::runtime_error(path + ": file exists; refusing to overwrite it (set overwrite)");
+  // A live writer's file is not truncated under it (its SWMR mode does not keep HDF5's lock).
+  if (exists) w.lock = h5::WriterLock::acquire(path);
   // Crash safety: HDF5 may write metadata or chunks between flushes. With the free-space strategy
   // NONE every allocation goes to the end of the file, so such writes never overwrite space that
-  // the last flushed state still uses (the default strategy reuses freed space). The file format
-  // stays the earliest one that allows this (superblock 2: HDF5 >= 1.8, h5py), which has no
-  // "file open for write" flag, so a file whose writer was killed still opens without h5clear.
+  // the last flushed state still uses (the default strategy reuses freed space). Flushes are made
+  // atomic by SWMR writing, started at the end of this constructor (flush_file says how).
   Hid fcpl(h5::check(H5Pcreate(H5P_FILE_CREATE), path, "cannot make file properties"), H5Pclose);
   h5::check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), path,
             "cannot set file space strategy");
+  // Room in the root group's header for its four links (h5md, particles, contacts, observables).
+  h5::check(H5Pset_est_link_info(fcpl.get(), 6, 16), path, "cannot set root group properties");
   // Metadata written between flushes (cache evictions) could point past the end-of-file address
   // of the last flushed superblock: a killed writer then leaves an unreadable file. No evictions.
   const Hid fapl = h5::crash_safe_file_access(path);
@@ -41,13 +45,20 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdWriterOptions& options
                                    fcpl.get(), fapl.get()),
                          path, "cannot create HDF5 file"),
                H5Fclose);
-  Hid h5md = h5::create_group(w.file.get(), "h5md", path);
+  if (!exists) w.lock = h5::WriterLock::acquire(path);
+  Hid h5md = h5::create_group(w.file.get(), "h5md", path, 2);
   h5::write_attr_ints(h5md.get(), "version", {1, 1}, path);
   Hid author = h5::create_group(h5md.get(), "author", path);
   h5::write_attr_string(author.get(), "name", options.author, path);
   Hid creator = h5::create_group(h5md.get(), "creator", path);
   h5::write_attr_string(creator.get(), "name", options.creator, path);
   h5::write_attr_string(creator.get(), "version", options.creator_version, path);
+  // SWMR writing from here on (flush_file says why); this writes the file as it is so far.
+  author.reset();
+  creator.reset();
+  h5md.reset();
+  if (H5Fstart_swmr_write(w.file.get()) < 0) h5::fail(path, "cannot start SWMR writing");
+  w.swmr = true;
 }
 
 H5mdWriter::H5mdWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -133,17 +144,24 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
   const hsize_t n = p.size();
   const int gz = opt.gzip_level;
   const hid_t f = file.get();
-  Hid particles = h5::create_group(f, "particles", path);
-  particles_all = h5::create_group(particles.get(), "all", path);
+  Hid particles = h5::create_group(f, "particles", path, 1);
+  particles_all = h5::create_group(particles.get(), "all", path, 8);
   const Hid& all = particles_all;
   const std::string P = h5md::kParticles;
+  // The mark exists from the start, at 0: in SWMR mode a flush then only rewrites its value.
+  h5::set_attr_i64(all.get(), h5md::kCompleteFrames, 0, path);
+  created.insert(created.end(), {"/particles", P});
 
-  Hid box = h5::create_group(all.get(), "box", path);
+  Hid box = h5::create_group(all.get(), "box", path, 3);
   h5::write_attr_int(box.get(), "dimension", 3, path);
   std::vector<std::string> boundary;
   for (bool per : s.box.periodic) boundary.push_back(per ? "periodic" : "none");
   h5::write_attr_strings(box.get(), "boundary", boundary, path);
   const std::string B = h5md::kBox;
+  created.push_back(B);
+  for (const char* e : {"edges", "offset", "tilt"})
+    for (const char* part : {"", "/value", "/step", "/time"})
+      created.push_back(B + "/" + e + part);
   box_edges.create(box.get(), "edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
                    h5md::kSeriesChunkBytes * 3, 0, path, B + "/edges");
   box_offset.create(box.get(), "offset", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
@@ -162,12 +180,19 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
     angular_velocity.create(all.get(), "angular_velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                             {n, 3}, h5md::kArrayChunkBytes, gz, path, P + "/angular_velocity");
 
+  for (const char* e : {"position", "velocity", "angular_velocity"})
+    if (h5::object_type(all.get(), e) == H5O_TYPE_GROUP)
+      for (const char* part : {"", "/value", "/step", "/time"})
+        created.push_back(P + "/" + e + part);
+
   // Time-independent H5MD elements: plain datasets.
   h5::write_fixed(all.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, {n}, p.id.data(), path);
   h5::write_fixed(all.get(), "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, p.radius.data(), path);
   h5::write_fixed(all.get(), "mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, p.mass.data(), path);
   if (!p.type.empty())
     h5::write_fixed(all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, p.type.data(), path);
+  for (const char* e : {"id", "radius", "mass", "species"})
+    if (h5::object_type(all.get(), e) == H5O_TYPE_DATASET) created.push_back(P + "/" + e);
   ids = p.id;
   id_set.insert(ids.begin(), ids.end());
   radius = p.radius;
@@ -176,10 +201,14 @@ void H5mdWriter::Impl::create_layout(const Snapshot& s) {
 
   has_contacts = opt.write_contacts && s.contacts.has_value();
   if (has_contacts) {
-    Hid contacts = h5::create_group(f, "contacts", path);
-    contacts_group = h5::create_group(contacts.get(), "all", path);
+    Hid contacts = h5::create_group(f, "contacts", path, 1);
+    // 7 links now, up to 6 optional columns later (room reserved for all of them).
+    contacts_group = h5::create_group(contacts.get(), "all", path, 13);
     const hid_t g = contacts_group.get();
     const std::string C = h5md::kContacts;
+    created.insert(created.end(), {"/contacts", C});
+    for (const char* name : {"step", "time", "count", "offset", "id_i", "id_j", "force"})
+      created.push_back(C + "/" + name);
     auto series = [&](const char* name, hid_t ft, hid_t mt) {
       return RowDataset::create(g, name, ft, mt, {}, h5md::kSeriesChunkBytes, 0, path,
                                 C + "/" + name);
@@ -203,15 +232,19 @@ void H5mdWriter::Impl::fix_contact_columns(const Contacts& c) {
   const hid_t g = contacts_group.get();
   const std::string C = h5md::kContacts;
   for (const auto& col : h5md::kVec3Columns)
-    if (!(c.*col.member).empty())
+    if (!(c.*col.member).empty()) {
       c_optional[col.name] =
           RowDataset::create(g, col.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3},
                              h5md::kArrayChunkBytes, opt.gzip_level, path, C + "/" + col.name);
+      created.push_back(C + "/" + col.name);
+    }
   for (const auto& col : h5md::kScalarColumns)
-    if (!(c.*col.member).empty())
+    if (!(c.*col.member).empty()) {
       c_optional[col.name] =
           RowDataset::create(g, col.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
                              h5md::kArrayChunkBytes, opt.gzip_level, path, C + "/" + col.name);
+      created.push_back(C + "/" + col.name);
+    }
   contact_columns_fixed = true;
 }
 
@@ -280,13 +313,19 @@ void H5mdWriter::append_observables(std::int64_t step, double time,
   }
   if (w.observables.empty()) {
     if (values.empty()) throw std::runtime_error(w.path + ": append_observables with no values");
-    if (!h5::path_exists(w.file.get(), "observables"))
-      w.observables_group = h5::create_group(w.file.get(), "observables", w.path);
+    const std::string O = h5md::kObservables;
+    if (!h5::path_exists(w.file.get(), "observables")) {
+      w.observables_group =
+          h5::create_group(w.file.get(), "observables", w.path, unsigned(values.size()));
+      w.created.push_back(O);
+    }
     for (const auto& [name, v] : values) {
       (void)v;
-      w.observables[name].create(w.observables_group.get(), name, H5T_IEEE_F64LE,
-                                 H5T_NATIVE_DOUBLE, {}, h5md::kSeriesChunkBytes, 0, w.path,
-                                 std::string(h5md::kObservables) + "/" + name);
+      h5md::TimeSeries& ts = w.observables[name];
+      ts.create(w.observables_group.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
+                h5md::kSeriesChunkBytes, 0, w.path, O + "/" + name);
+      h5::set_attr_i64(ts.group.get(), h5md::kCompleteRows, 0, w.path);
+      for (const char* part : {"", "/value", "/step", "/time"}) w.created.push_back(O + "/" + name + part);
     }
   } else {
     bool same = names.size() == w.observables.size();
@@ -311,18 +350,42 @@ void H5mdWriter::Impl::mark_complete() {
                      path);
 }
 
+// A flush that a kill at any moment leaves either undone or done (docs/trajectory-format.md,
+// "Crash safety"):
+//  1. In SWMR mode (started when the file was created) HDF5 writes metadata in dependency order
+//     (a chunk index before the dataset header that grows the extent, a header's new chunk
+//     before the message pointing to it), so a file killed during the flush holds a consistent
+//     mix of the old and the new state. Objects created since the last flush are written first,
+//     each on its own and children before parents (H5Oflush), so the links naming them never
+//     reach the disk before they do.
+//  2. The marks (complete_frames, complete_rows) are raised only once (1) has returned, by a
+//     second flush that rewrites nothing but them: on disk a mark never counts a row whose data
+//     and index are not written.
+void H5mdWriter::Impl::flush_file(bool closing) {
+  const hid_t f = file.get();
+  if (swmr) {
+    for (auto it = created.rbegin(); it != created.rend(); ++it) {
+      Hid obj(h5::check(H5Oopen(f, it->c_str(), H5P_DEFAULT), path, "cannot open " + *it), H5Oclose);
+      if (H5Oflush(obj.get()) < 0) h5::fail(path, "cannot flush " + *it);
+    }
+  }
+  created.clear();
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) h5::fail(path, "cannot flush");
+  mark_complete();
+  if (!closing && H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) h5::fail(path, "cannot flush the marks");
+}
+
 void H5mdWriter::flush() {
   if (!impl_ || !impl_->file.valid()) throw std::runtime_error("H5mdWriter: flush after close");
   h5::QuietErrors quiet;
-  impl_->mark_complete();
-  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) h5::fail(impl_->path, "cannot flush");
+  impl_->flush_file(false);
 }
 
 void H5mdWriter::close() {
   if (!impl_ || !impl_->file.valid()) return;
   h5::QuietErrors quiet;
   Impl& w = *impl_;
-  w.mark_complete();
+  w.flush_file(true);  // the marks reach the disk with H5Fclose, after everything else
   // Children first; the file id last, so HDF5 really closes (and completes) the file.
   w.position = {};
   w.velocity = {};
@@ -338,6 +401,7 @@ void H5mdWriter::close() {
   w.observables.clear();
   w.observables_group.reset();
   if (!w.file.close()) h5::fail(w.path, "cannot close");
+  w.lock.release();
 }
 
 std::size_t H5mdWriter::frames_written() const { return impl_ ? impl_->frames : 0; }

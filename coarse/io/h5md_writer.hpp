@@ -35,7 +35,10 @@ class H5mdWriter {
   // The set of names is fixed by the first call.
   void append_observables(std::int64_t step, double time,
                           const std::vector<std::pair<std::string, double>>& values);
-  // H5Fflush: a process killed after flush() leaves a file readable up to there.
+  // Makes everything appended so far survive the process: a kill at any later moment, inside a
+  // later flush() too, leaves a file that opens with at least these frames and observable rows
+  // (docs/trajectory-format.md, "Crash safety"). A kill inside this flush() leaves those of the
+  // previous one.
   void flush();
   // Closes the file now, reporting HDF5 errors; further calls throw.
   void close();

@@ -25,7 +25,7 @@ struct TimeSeries {
   void create(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
               std::vector<hsize_t> row_dims, std::size_t chunk_bytes, int gzip,
               const std::string& file, const std::string& path) {
-    group = h5::create_group(parent, name, file);
+    group = h5::create_group(parent, name, file, 3);
     value = h5::RowDataset::create(group.get(), "value", file_type, mem_type, std::move(row_dims),
                                    chunk_bytes, gzip, file, path + "/value");
     step = h5::RowDataset::create(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, {},
@@ -59,9 +59,17 @@ struct TimeSeries {
 struct H5mdWriter::Impl {
   std::string path;
   H5mdWriterOptions opt;
+  h5::WriterLock lock;  // before `file`: released after HDF5 closed the file
   h5::Hid file;
   h5::Hid particles_all;  // /particles/all, carries the complete_frames mark
   std::size_t frames = 0;
+
+  // SWMR writing (docs/trajectory-format.md, "Crash safety"): started when the file is created;
+  // off for a resumed file of the older format (superblock 2), which HDF5 cannot write so.
+  bool swmr = false;
+  // Objects created since the last flush, in creation order (absolute paths): in SWMR mode they
+  // are written out, children first, before the flush that writes the links naming them.
+  std::vector<std::string> created;
 
   // Fixed by the first frame.
   std::vector<std::int64_t> ids;
@@ -94,6 +102,7 @@ struct H5mdWriter::Impl {
   void write_contacts(const Snapshot& s);
   void write_particles(const Snapshot& s);
   void mark_complete();
+  void flush_file(bool closing);
   void reopen(std::int64_t after_step);  // h5md_writer_resume.cpp
   bool has_layout() const { return particles_all.valid(); }
 };

@@ -4,6 +4,7 @@
 #include "coarse/io/h5md_writer_impl.hpp"
 
 #include <filesystem>
+#include <functional>
 
 namespace mm::coarse {
 
@@ -46,14 +47,26 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
   if (!std::filesystem::exists(path, ec))
     throw std::runtime_error(path + ": no such file (nothing to resume)");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + ": not a readable HDF5 file");
-  const Hid fapl = h5::crash_safe_file_access(path);  // as when the file was created
+  // A killed writer's file is continued; a live writer's file is not touched.
+  lock = h5::WriterLock::acquire(path);
+  const Hid fapl = h5::crash_safe_file_access(path, true);  // as when created, flags cleared
   file = Hid(h5::check(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()), path,
                        "cannot open to resume (truncated, corrupt, or open elsewhere?)"),
              H5Fclose);
   const hid_t f = file.get();
+  // A writer killed inside a flush may have written beyond the end-of-allocation its superblock
+  // records; allocating from there on would overwrite what the file's index may already point
+  // to. `h5clear --increment=0` does the same.
+  if (H5Fincrement_filesize(f, 0) < 0) h5::fail(path, "cannot set the end of allocation");
+  // SWMR writing from the start: the cut-back below is then as crash-safe as any flush. A file of
+  // the older format (superblock 2, before SWMR writing) goes on without it.
+  swmr = H5Fstart_swmr_write(f) >= 0;
+  H5Eclear2(H5E_DEFAULT);
   if (h5::object_type(f, "/h5md") != H5O_TYPE_GROUP)
     throw std::runtime_error(path + ": not an H5MD file (no /h5md group)");
   const std::string P = h5md::kParticles, B = h5md::kBox, C = h5md::kContacts;
+  std::vector<std::function<void()>> cut;  // the datasets' cut-back, done after the marks
+  std::map<std::string, hsize_t> kept_rows;  // per observable
 
   if (h5::object_type(f, P) == H5O_TYPE_GROUP) {
     particles_all = h5::open_group(f, P, path);
@@ -99,9 +112,11 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
       complete = std::min({complete, c_step.rows(), c_time.rows(), c_count.rows(), c_offset.rows()});
     complete = std::min(complete, hsize_t(read_mark(all, h5md::kCompleteFrames, complete, path)));
     const hsize_t keep = rows_up_to(position.step, complete, after, path, P + "/position/step");
-    for (h5md::TimeSeries* ts : {&position, &velocity, &angular_velocity, &box_edges, &box_offset,
-                                 &box_tilt})
-      if (ts->value.valid()) ts->truncate(keep);
+    cut.push_back([this, keep] {
+      for (h5md::TimeSeries* ts : {&position, &velocity, &angular_velocity, &box_edges,
+                                   &box_offset, &box_tilt})
+        if (ts->value.valid()) ts->truncate(keep);
+    });
     frames = std::size_t(keep);
 
     // The fixed particle set, for validating the frames still to come.
@@ -138,8 +153,10 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
       for (RowDataset* col : columns)
         if (contacts_total < 0 || hsize_t(contacts_total) > col->rows())
           h5::fail(path, C + " offsets exceed its columns (corrupt contacts)");
-      for (RowDataset* col : columns) col->truncate(hsize_t(contacts_total));
-      for (RowDataset* ds : {&c_step, &c_time, &c_count, &c_offset}) ds->truncate(keep);
+      cut.push_back([this, columns, keep] {
+        for (RowDataset* col : columns) col->truncate(hsize_t(contacts_total));
+        for (RowDataset* ds : {&c_step, &c_time, &c_count, &c_offset}) ds->truncate(keep);
+      });
       contact_columns_fixed = contacts_total > 0 || !c_optional.empty();
     }
   }
@@ -154,11 +171,19 @@ void H5mdWriter::Impl::reopen(std::int64_t after) {
       hsize_t complete = ts.rows();
       complete = std::min(complete, hsize_t(read_mark(ts.group.get(), h5md::kCompleteRows,
                                                       complete, path)));
-      ts.truncate(rows_up_to(ts.step, complete, after, path, O + "/" + name + "/step"));
+      const hsize_t rows = rows_up_to(ts.step, complete, after, path, O + "/" + name + "/step");
+      kept_rows[name] = rows;
+      cut.push_back([&ts, rows] { ts.truncate(rows); });
     }
   }
-  // The cut-back file is the new flushed state.
-  mark_complete();
+  // The cut-back file is the new flushed state. The marks come down first, on their own, and
+  // only then the datasets: a kill at any moment leaves marks that count only kept rows.
+  if (particles_all.valid())
+    h5::set_attr_i64(particles_all.get(), h5md::kCompleteFrames, std::int64_t(frames), path);
+  for (auto& [name, series] : observables)
+    h5::set_attr_i64(series.group.get(), h5md::kCompleteRows, std::int64_t(kept_rows[name]), path);
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) h5::fail(path, "cannot flush");
+  for (const auto& c : cut) c();
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) h5::fail(path, "cannot flush");
 }
 

@@ -1,10 +1,15 @@
 #include "coarse/io/hdf5_handles.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace mm::coarse::h5 {
 
@@ -67,8 +72,20 @@ H5O_type_t object_type(hid_t loc, const std::string& path) {
   return info.type;
 }
 
-Hid crash_safe_file_access(const std::string& file) {
+Hid crash_safe_file_access(const std::string& file, bool reopen_killed) {
   Hid fapl(check(H5Pcreate(H5P_FILE_ACCESS), file, "cannot make file access properties"), H5Pclose);
+  // Pinned to the 1.10 format (not "latest"), so that a newer HDF5 keeps writing files that
+  // HDF5 1.10 and h5py read.
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110), file,
+        "cannot select the HDF5 1.10 file format");
+  if (reopen_killed) {
+    // HDF5's private property behind `h5clear -s` (and h5clear's own name for it). Where a future
+    // HDF5 lacks it, opening a killed writer's file fails with HDF5's "use h5clear" message.
+    hbool_t clear = true;
+    if (H5Pexist(fapl.get(), "clear_status_flags") > 0)
+      H5Pset(fapl.get(), "clear_status_flags", &clear);
+    H5Eclear2(H5E_DEFAULT);
+  }
   H5AC_cache_config_t config;
   config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
   if (H5Pget_mdc_config(fapl.get(), &config) < 0)
@@ -82,8 +99,55 @@ Hid crash_safe_file_access(const std::string& file) {
   return fapl;
 }
 
-Hid create_group(hid_t loc, const std::string& name, const std::string& file) {
-  return Hid(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file,
+hid_t open_for_reading(const std::string& path) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f >= 0 || innermost_error().find("already open for") == std::string::npos) return f;
+  H5Eclear2(H5E_DEFAULT);
+  return H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+}
+
+WriterLock& WriterLock::operator=(WriterLock&& o) noexcept {
+  if (this != &o) {
+    release();
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+void WriterLock::release() {
+  if (fd_ >= 0) ::close(fd_);  // closing the description releases its lock
+  fd_ = -1;
+}
+
+WriterLock WriterLock::acquire(const std::string& file) {
+  WriterLock lock;
+  const char* env = std::getenv("HDF5_USE_FILE_LOCKING");
+  if (env && std::strcmp(env, "FALSE") == 0) return lock;
+  const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return lock;  // the HDF5 open that follows reports what is wrong with the file
+  struct flock fl {};
+  fl.l_type = F_WRLCK;
+  fl.l_whence = SEEK_SET;  // l_start = l_len = 0: the whole file
+  if (::fcntl(fd, F_OFD_SETLK, &fl) == 0) {
+    lock.fd_ = fd;
+    return lock;
+  }
+  const int err = errno;
+  ::close(fd);
+  if (err == EAGAIN || err == EACCES)
+    throw std::runtime_error(file + ": is open for writing by another process (a running "
+                             "micromacro writer holds its lock); wait until it ends");
+  return lock;  // no such locks here (ENOLCK, EINVAL): go on without, as HDF5 would
+}
+
+Hid create_group(hid_t loc, const std::string& name, const std::string& file, unsigned est_links) {
+  Hid gcpl(check(H5Pcreate(H5P_GROUP_CREATE), file, "cannot make group properties"), H5Pclose);
+  // Compact up to 1000 links (each ~20 bytes + name), so that no group turns into dense storage.
+  check(H5Pset_link_phase_change(gcpl.get(), 1000, 999), file, "cannot set link storage of " + name);
+  check(H5Pset_est_link_info(gcpl.get(), std::max(est_links, 1u), 24), file,
+        "cannot set link storage of " + name);
+  return Hid(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), file,
                    "cannot create group " + name),
              H5Gclose);
 }

@@ -78,12 +78,45 @@ bool path_exists(hid_t loc, const std::string& path);
 // The object type at path (H5O_TYPE_GROUP / H5O_TYPE_DATASET) or H5O_TYPE_UNKNOWN when absent.
 H5O_type_t object_type(hid_t loc, const std::string& path);
 
-// File-access properties of a writer that must survive being killed: the metadata cache never
-// evicts (so metadata reaches the disk only at H5Fflush, together with the end-of-file address it
-// refers to) and never resizes itself (HDF5 requires that for disabled evictions).
-Hid crash_safe_file_access(const std::string& file);
+// File-access properties of a writer that must survive being killed: the HDF5 1.10 file format
+// (superblock 3, extensible-array chunk indexes: what SWMR writing needs; readable by HDF5 >= 1.10
+// and h5py), and a metadata cache that never evicts (so metadata reaches the disk only at a
+// flush) and never resizes itself (HDF5 requires that for disabled evictions).
+// reopen_killed: also clear the superblock's "open for write" flags that a killed writer leaves
+// (what `h5clear -s` does, through the same HDF5 property), to continue such a file.
+Hid crash_safe_file_access(const std::string& file, bool reopen_killed = false);
 
-Hid create_group(hid_t loc, const std::string& name, const std::string& file);
+// An advisory lock (Linux open-file-description lock) held by a writer for its file's lifetime.
+// A SWMR writer does not keep HDF5's own file lock, so this is what stops a second writer from
+// truncating, resuming or overwriting a file that a live process is still writing. Not taken when
+// HDF5_USE_FILE_LOCKING=FALSE (as HDF5 itself), nor on file systems without such locks.
+class WriterLock {
+ public:
+  WriterLock() = default;
+  // Throws "<file>: is open for writing by another process" when a live writer holds the lock.
+  static WriterLock acquire(const std::string& file);
+  WriterLock(WriterLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  WriterLock& operator=(WriterLock&& o) noexcept;
+  WriterLock(const WriterLock&) = delete;
+  WriterLock& operator=(const WriterLock&) = delete;
+  ~WriterLock() { release(); }
+  void release();
+
+ private:
+  int fd_ = -1;
+};
+
+// Groups are created with compact link storage (links inside the group's object header, room
+// for est_links of them reserved up front): adding a link later rewrites that one header instead
+// of a fractal heap and a B-tree, which a flush could leave half written.
+// Opens a file read-only (a negative id on failure, HDF5's error stack telling why). A file whose
+// superblock says "open for write" — a SWMR writer's, live or killed — is opened for SWMR
+// reading, the one way HDF5 opens it: that shows the state of the writer's last completed
+// flush, or a state between it and the next (docs/trajectory-format.md, "Crash safety").
+hid_t open_for_reading(const std::string& path);
+
+Hid create_group(hid_t loc, const std::string& name, const std::string& file,
+                 unsigned est_links = 4);
 Hid open_group(hid_t loc, const std::string& path, const std::string& file);
 Hid open_dataset(hid_t loc, const std::string& path, const std::string& file);
 // Names of the direct children of a group, in creation/name order.

@@ -69,46 +69,67 @@ void check_flushed_frames(bool sigkill) {
 TEST(H5mdCrash, ExitWithoutCloseKeepsFlushedFrames) { check_flushed_frames(false); }
 TEST(H5mdCrash, SigkillWithoutCloseKeepsFlushedFrames) { check_flushed_frames(true); }
 
-TEST(H5mdCrash, LiveFileOfAnotherProcessIsReportedAsLocked) {
-  // The engine still running: HDF5 locks its file. The reader must say so, not call it corrupt.
-  // (HDF5_USE_FILE_LOCKING=FALSE, read once when HDF5 starts, lifts the lock: checked by hand.)
+TEST(H5mdCrash, LiveFileOfAnotherProcessReadsItsFlushedFramesAndIsNotWrittenOver) {
+  // The engine still running: its file is in SWMR mode, so the reader sees the frames of its
+  // last flush (and, after a further flush, those too); a second writer may neither resume nor
+  // overwrite it.
   test::ScratchDir dir;
   const std::string file = dir.file("live.h5");
-  int ready[2], done[2];
+  int ready[2], go[2];
   ASSERT_EQ(::pipe(ready), 0);
-  ASSERT_EQ(::pipe(done), 0);
+  ASSERT_EQ(::pipe(go), 0);
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     try {
       std::mt19937_64 rng(22);
       H5mdWriter w(file);
-      for (int f = 0; f < 2; ++f) w.append(test::make_snapshot(20, f, rng, 5));
-      w.flush();
       char c = 1;
-      if (::write(ready[1], &c, 1) != 1) ::_exit(4);
-      if (::read(done[0], &c, 1) != 1) ::_exit(5);  // keep the file open until the parent read
+      for (int round = 0; round < 2; ++round) {
+        for (int f = 0; f < 3; ++f) w.append(test::make_snapshot(20, 10 * round + f, rng, 5));
+        w.flush();
+        w.append(test::make_snapshot(20, 10 * round + 3, rng, 5));  // not flushed
+        if (::write(ready[1], &c, 1) != 1) ::_exit(4);
+        if (::read(go[0], &c, 1) != 1) ::_exit(5);  // keep the file open until the parent read
+      }
+      w.close();
       ::_exit(0);
     } catch (...) {
       ::_exit(3);
     }
   }
   char c = 0;
-  ASSERT_EQ(::read(ready[0], &c, 1), 1);
-  std::string msg;
-  try {
+  for (int round = 0; round < 2; ++round) {
+    ASSERT_EQ(::read(ready[0], &c, 1), 1);
     H5mdReader r(file);
-  } catch (const std::runtime_error& e) {
-    msg = e.what();
+    ASSERT_EQ(r.frame_count(), std::size_t(round == 0 ? 3 : 7));
+    EXPECT_EQ(r.read_frame(r.frame_count() - 1).step, 10 * round + 2);
+    EXPECT_TRUE(is_h5md_file(file));
+    for (bool overwrite : {false, true}) {
+      std::string msg;
+      try {
+        if (overwrite) {
+          H5mdWriterOptions o;
+          o.overwrite = true;
+          H5mdWriter w(file, o);
+        } else {
+          H5mdWriter::resume(file, 1000);
+        }
+      } catch (const std::runtime_error& e) {
+        msg = e.what();
+      }
+      EXPECT_NE(msg.find(file + ": is open for writing by another process"), std::string::npos)
+          << msg;
+    }
+    c = 1;
+    ASSERT_EQ(::write(go[1], &c, 1), 1);
   }
-  EXPECT_NE(msg.find(file + ": is open for writing by another process"), std::string::npos) << msg;
-  EXPECT_TRUE(is_h5md_file(file));  // format detection still routes it to H5mdReader
-  c = 1;
-  ASSERT_EQ(::write(done[1], &c, 1), 1);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
-  for (int fd : {ready[0], ready[1], done[0], done[1]}) ::close(fd);
+  for (int fd : {ready[0], ready[1], go[0], go[1]}) ::close(fd);
+  // Closed: every frame, the unflushed last one too.
+  EXPECT_EQ(H5mdReader(file).frame_count(), 8u);
 }
 
 // Frame f of the random-kill test: one base frame, marked with f so that every frame differs.
