@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -133,27 +136,63 @@ TEST(H5mdCrash, LiveFileOfAnotherProcessReadsItsFlushedFramesAndIsNotWrittenOver
 }
 
 // Frame f of the random-kill test: one base frame, marked with f so that every frame differs.
-Snapshot kill_frame(const Snapshot& base, int f) {
+// With a late layout the first kLateContacts frames have an empty contact list (the optional
+// columns are created by a later frame, after flushes) and the observables begin at frame
+// kLateObservables (so /observables is created after a flush too).
+constexpr int kLateContacts = 5, kLateObservables = 4;
+Snapshot kill_frame(const Snapshot& base, int f, bool late_layout) {
   Snapshot s = base;
   s.step = f;
   s.time = 0.1 * f;
   for (std::size_t i = 0; i < s.particles.size(); i += 97) s.particles.position[i].x() += f;
+  if (late_layout && f < kLateContacts) {
+    s.contacts = Contacts{};
+    return s;
+  }
   for (std::size_t k = 0; k < s.contacts->size(); k += 89) s.contacts->force[k].y() -= f;
   return s;
 }
+int first_observable_frame(bool late_layout) { return late_layout ? kLateObservables : 0; }
 
-TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
-  // The engine killed at any moment between flushes: the child appends frames (flushing every 3)
-  // and reports the start (-n) and the end (+n) of each flush through a pipe; the parent kills it
-  // after a random delay. Every frame of the last finished flush must read back bit-exact, and no
-  // frame after it may be counted. A kill *inside* H5Fflush can leave HDF5's chunk index half
-  // written (a known limit, docs/reliability.md): such rounds are counted, not checked, and the
-  // test goes on until five rounds have killed the writer between flushes.
+// Child of the random-kill test: appends frames (observables with each), flushing every 3, and
+// reports the start (-n) and the end (+n) of each flush of n frames through the pipe.
+[[noreturn]] void append_until_killed(const std::string& file, const Snapshot& base,
+                                      bool late_layout, int report) {
+  try {
+    H5mdWriter w(file);
+    for (int f = 0; f < 100000; ++f) {
+      w.append(kill_frame(base, f, late_layout));
+      if (f >= first_observable_frame(late_layout))
+        w.append_observables(f, 0.1 * f, {{"energy", double(f)}, {"pressure", -double(f)}});
+      if (f % 3 == 2) {
+        const std::int32_t starting = -(f + 1), done = f + 1;
+        if (::write(report, &starting, sizeof starting) != sizeof starting) ::_exit(4);
+        w.flush();
+        if (::write(report, &done, sizeof done) != sizeof done) ::_exit(4);
+      }
+    }
+  } catch (...) {
+    ::_exit(3);
+  }
+  ::_exit(0);
+}
+
+TEST(H5mdCrash, SigkillAtAnyMomentKeepsEveryFlushedFrame) {
+  // The engine killed at any moment, inside a flush too: every frame of the last completed flush
+  // must read back bit-exact, and no frame after the flush under way may be counted. A quarter
+  // of the rounds kill after a random delay (most land between flushes); the others wait for the
+  // start of a flush and kill within about one flush's duration (most land inside it: the rounds
+  // that check what a kill inside H5Fflush leaves). Half of the rounds create the contact columns
+  // and the observables after the first flushes (late layout). The writer before SWMR writing
+  // failed this in 3 runs of 5 (4 files lost in 113 kills inside a flush, "addr overflow").
   test::ScratchDir dir;
   std::mt19937_64 rng(24), delays(23);
   const Snapshot base = test::make_snapshot(2000, 0, rng, 3000, test::ContactColumns::all());
-  int checked = 0, inside_flush = 0;
-  for (int round = 0; checked < 5 && round < 40; ++round) {
+  const int rounds = 40;
+  int inside_flush = 0, between = 0;
+  double flush_us = 2000;  // a running estimate of one flush's duration, from the child's reports
+  for (int round = 0; round < rounds; ++round) {
+    const bool late = round % 2 == 1, aim_at_flush = round % 4 != 0;
     const std::string file = dir.file("random_kill.h5");
     std::filesystem::remove(file);
     int report[2];
@@ -162,63 +201,99 @@ TEST(H5mdCrash, SigkillAtRandomMomentsKeepsEveryFlushedFrame) {
     ASSERT_GE(pid, 0);
     if (pid == 0) {
       ::close(report[0]);
-      try {
-        H5mdWriter w(file);
-        for (int f = 0; f < 100000; ++f) {
-          w.append(kill_frame(base, f));
-          w.append_observables(f, 0.1 * f, {{"energy", double(f)}, {"pressure", -double(f)}});
-          if (f % 3 == 2) {
-            const std::int32_t starting = -(f + 1), done = f + 1;
-            if (::write(report[1], &starting, sizeof starting) != sizeof starting) ::_exit(4);
-            w.flush();
-            if (::write(report[1], &done, sizeof done) != sizeof done) ::_exit(4);
-          }
-        }
-      } catch (...) {
-        ::_exit(3);
-      }
-      ::_exit(0);
+      append_until_killed(file, base, late, report[1]);
     }
     ::close(report[1]);
     std::int32_t got = 0, last = 0, flushed = 0;
-    do {  // until the first flush is done
-      ASSERT_EQ(::read(report[0], &got, sizeof got), ssize_t(sizeof got));
+    auto next = [&] {
+      EXPECT_EQ(::read(report[0], &got, sizeof got), ssize_t(sizeof got)) << "round " << round;
+      last = got;
+      if (got > 0) flushed = got;
+    };
+    // Until the first flush is done; then, aiming at a flush, until the start of one of flushes
+    // 2..49 (HDF5 adds chunk-index nodes only every few dozen chunks), measuring the flushes on
+    // the way.
+    auto t_start = std::chrono::steady_clock::now();
+    do {
+      next();
     } while (got < 0);
-    ::usleep(useconds_t(10000 + delays() % 300000));
+    const int aim = 2 + int(delays() % 48);
+    while (aim_at_flush && -got != 3 * aim) {
+      next();
+      const auto now = std::chrono::steady_clock::now();
+      if (got < 0) t_start = now;
+      else flush_us = 0.8 * flush_us + 0.2 * std::chrono::duration<double, std::micro>(now - t_start).count();
+    }
+    ::usleep(aim_at_flush ? useconds_t(double(delays() % 1000) / 1000.0 * 1.2 * flush_us)
+                          : useconds_t(10000 + delays() % 300000));
     ::kill(pid, SIGKILL);
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-    last = flushed = got;
     while (::read(report[0], &got, sizeof got) == ssize_t(sizeof got)) {
       last = got;
       if (got > 0) flushed = got;
     }
     ::close(report[0]);
     ASSERT_TRUE(WIFSIGNALED(status)) << "child ended before the kill: " << status;
-    if (last < 0) {
-      ++inside_flush;
+    const bool inside = last < 0;
+    inside_flush += inside;
+    between += !inside;
+    // Frames the file may count: those of the last completed flush, or (killed inside a flush)
+    // those of the flush under way.
+    const std::size_t at_least = std::size_t(flushed), at_most = std::size_t(inside ? -last : flushed);
+    SCOPED_TRACE("round " + std::to_string(round) + (inside ? ", killed inside the flush of " +
+                                                                   std::to_string(-last) + " frames"
+                                                            : ", killed between flushes") +
+                 ", " + std::to_string(flushed) + " frames flushed" + (late ? ", late layout" : ""));
+    std::unique_ptr<H5mdReader> r;
+    try {
+      r = std::make_unique<H5mdReader>(file);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << e.what();
       continue;
     }
-    ++checked;
-    H5mdReader r(file);
-    const std::size_t frames = r.frame_count();
-    EXPECT_GE(frames, std::size_t(flushed)) << "round " << round;
-    EXPECT_EQ(frames % 3, 0u) << "a frame after the last flush was counted";
-    for (std::size_t f = 0; f < frames; ++f) {
-      const Snapshot expected = kill_frame(base, int(f));
-      const Snapshot s = r.read_frame(f);
-      ASSERT_EQ(s.step, expected.step);
-      ASSERT_TRUE(test::same_bits(s.particles.position, expected.particles.position)) << f;
-      ASSERT_TRUE(s.contacts);
-      ASSERT_TRUE(test::same_bits(s.contacts->force, expected.contacts->force)) << f;
-      ASSERT_TRUE(test::same_bits(s.contacts->delta_max, expected.contacts->delta_max)) << f;
+    const std::size_t frames = r->frame_count();
+    EXPECT_GE(frames, at_least);
+    EXPECT_LE(frames, at_most) << "a frame after the last flush was counted";
+    try {
+      for (std::size_t f = 0; f < frames; ++f) {
+        const Snapshot expected = kill_frame(base, int(f), late);
+        const Snapshot s = r->read_frame(f);
+        ASSERT_EQ(s.step, expected.step);
+        ASSERT_TRUE(test::same_bits(s.particles.position, expected.particles.position)) << f;
+        ASSERT_TRUE(s.contacts);
+        ASSERT_EQ(s.contacts->size(), expected.contacts->size()) << f;
+        ASSERT_TRUE(test::same_bits(s.contacts->force, expected.contacts->force)) << f;
+        ASSERT_TRUE(test::same_bits(s.contacts->delta_max, expected.contacts->delta_max)) << f;
+      }
+      // Observable rows: at least those of the last completed flush, each exact.
+      const int first = first_observable_frame(late);
+      const std::size_t rows_at_least = std::size_t(std::max(0, int(at_least) - first));
+      const std::size_t rows_at_most = std::size_t(std::max(0, int(at_most) - first));
+      const auto names = r->observable_names();
+      if (rows_at_least > 0) {
+        ASSERT_EQ(names.size(), 2u);
+      }
+      for (const auto& name : names) {
+        const auto series = r->read_observable(name);
+        EXPECT_GE(series.value.size(), rows_at_least) << name;
+        EXPECT_LE(series.value.size(), rows_at_most) << name;
+        const double sign = name == "energy" ? 1.0 : -1.0;
+        for (std::size_t k = 0; k < series.value.size(); ++k) {
+          ASSERT_EQ(series.step[k], std::int64_t(k) + first) << name;
+          ASSERT_EQ(series.value[k], sign * double(std::int64_t(k) + first)) << name;
+        }
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << e.what();
     }
-    const auto energy = r.read_observable("energy");
-    EXPECT_EQ(energy.value.size(), frames);
-    for (std::size_t k = 0; k < energy.value.size(); ++k) ASSERT_EQ(energy.value[k], double(k));
   }
-  EXPECT_EQ(checked, 5) << inside_flush << " rounds killed the writer inside a flush";
+  // The test must have seen both kinds of kill to mean anything.
+  EXPECT_GE(inside_flush, rounds / 8) << "too few kills landed inside a flush";
+  EXPECT_GE(between, rounds / 8) << "too few kills landed between flushes";
   RecordProperty("kills_inside_flush", inside_flush);
+  RecordProperty("kills_between_flushes", between);
+  std::printf("[ kills ] %d inside a flush, %d between flushes\n", inside_flush, between);
 }
 
 TEST(H5mdCrash, RowsBeyondTheLastFlushMarkAreIgnored) {
