@@ -78,6 +78,12 @@ Hid crash_safe_file_access(const std::string& file, bool reopen_killed) {
   // HDF5 1.10 and h5py read.
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110), file,
         "cannot select the HDF5 1.10 file format");
+  // Every object starts on a 4 KiB page: a metadata entry of at most 4 KiB (object headers, the
+  // chunk indexes' headers, index blocks and smaller data blocks) is then written by a pwrite
+  // within one page, which a SIGKILL cannot tear (Linux checks for a fatal signal between the
+  // pages of a write, so a write across a page boundary can stop half done). Costs ~0.6 % of the
+  // file for engine-sized frames (docs/trajectory-format.md).
+  check(H5Pset_alignment(fapl.get(), 1, 4096), file, "cannot set the file's alignment");
   if (reopen_killed) {
     // HDF5's private property behind `h5clear -s` (and h5clear's own name for it). Where a future
     // HDF5 lacks it, opening a killed writer's file fails with HDF5's "use h5clear" message.

@@ -246,8 +246,9 @@ TEST(H5mdReaderErrors, HugeDeclaredParticleCountWithoutDataIsRefused) {
 }
 
 TEST(H5mdReaderErrors, BitFlipsInMetadataGiveErrorsNotCrashes) {
-  // A small file keeps its metadata in the first few kB: flip bits there and read everything in a
-  // forked child, which must either succeed or throw std::runtime_error (exit 0 or 7).
+  // The writer aligns every object to 4 KiB, so a small file keeps its metadata at the start of
+  // its 4 KiB pages: flip bits there and read everything in a forked child, which must either
+  // succeed or throw std::runtime_error (exit 0 or 7).
 #if defined(__SANITIZE_ADDRESS__)
   // Under AddressSanitizer, libhdf5 1.10.8 itself is caught reading out of bounds while decoding
   // some corrupted object headers (H5Aexists -> H5O__msg_iterate_real): an HDF5 bug, not ours.
@@ -267,7 +268,10 @@ TEST(H5mdReaderErrors, BitFlipsInMetadataGiveErrorsNotCrashes) {
   int errors = 0;
   for (int trial = 0; trial < 40; ++trial) {
     std::string b = bytes;
-    for (int k = 0; k < 8; ++k) b[rng() % std::min<std::size_t>(b.size(), 8192)] ^= char(1 << (rng() % 8));
+    for (int k = 0; k < 8; ++k) {
+      const std::size_t at = (rng() % ((b.size() + 4095) / 4096)) * 4096 + rng() % 512;
+      if (at < b.size()) b[at] ^= char(1 << (rng() % 8));
+    }
     const std::string bad = dir.file("flipped.h5");
     std::ofstream(bad, std::ios::binary | std::ios::trunc).write(b.data(), std::streamsize(b.size()));
     const pid_t pid = ::fork();
