@@ -350,14 +350,13 @@ void H5mdWriter::Impl::mark_complete() {
                      path);
 }
 
-// A flush that a kill at any moment leaves either undone or done (docs/trajectory-format.md,
-// "Crash safety"):
-//  1. In SWMR mode (started when the file was created) HDF5 writes metadata in dependency order
-//     (a chunk index before the dataset header that grows the extent, a header's new chunk
-//     before the message pointing to it), so a file killed during the flush holds a consistent
-//     mix of the old and the new state. Objects created since the last flush are written first,
-//     each on its own and children before parents (H5Oflush), so the links naming them never
-//     reach the disk before they do.
+// A flush after which a kill at any moment, inside the next flush too, leaves a file that reads
+// at least what this one wrote (docs/trajectory-format.md, "Crash safety"):
+//  1. In SWMR mode (started when the file was created) HDF5 orders its metadata writes by flush
+//     dependencies, so that the file never points to an address not yet written: a file killed
+//     during the flush holds a consistent mix of the old and the new state. Objects created
+//     since the last flush are written first, each on its own and children before parents
+//     (H5Oflush), so the links naming them never reach the disk before they do.
 //  2. The marks (complete_frames, complete_rows) are raised only once (1) has returned, by a
 //     second flush that rewrites nothing but them: on disk a mark never counts a row whose data
 //     and index are not written.
