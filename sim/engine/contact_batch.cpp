@@ -197,7 +197,7 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
     FX[q] = fx;
     FY[q] = fy;
     FZ[q] = fz;
-    DELTA[q] = delta;
+    if constexpr (Plastic && Budget) DELTA[q] = delta;  // only pass 3's plastic dissipation reads it
     VIR[q] = fx * dx + fy * dy + fz * dz;
   }
 }
@@ -277,11 +277,10 @@ struct LocalSums {
 // summing exactly as the one-pass loop does. Local __restrict pointers: through the vectors
 // every force store could alias the block's arrays.
 template <bool Friction, bool Plastic, bool Budget>
-[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& b, const Particles& p,
-                                        NeighborList& list, const LudingPairFactory& pair_law,
+[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& b, NeighborList& list,
+                                        const LudingPairFactory& pair_law,
                                         const ForceTarget& out, LocalSums& sums) {
   if (n == 0) return;
-  const double* __restrict radius = p.radius.data();
   double* __restrict fx = out.fx;
   double* __restrict fy = out.fy;
   double* __restrict fz = out.fz;
@@ -305,6 +304,8 @@ template <bool Friction, bool Plastic, bool Budget>
   const double* __restrict c_tj_x = b.tj_x.data();
   const double* __restrict c_tj_y = b.tj_y.data();
   const double* __restrict c_tj_z = b.tj_z.data();
+  const double* __restrict c_ai = b.ai.data();
+  const double* __restrict c_aj = b.aj.data();
   const double* __restrict c_delta = b.delta.data();
   const double* __restrict c_dm = b.delta_max.data();
   const double* __restrict c_xi_x = b.xi_x.data();
@@ -340,7 +341,7 @@ template <bool Friction, bool Plastic, bool Budget>
     if constexpr (Plastic) {
       const double before = delta_max[k], after = c_dm[q];
       if (Budget && after != before) {
-        const double ai = radius[i], aj = radius[j];
+        const double ai = c_ai[q], aj = c_aj[q];
         s.slip_dissipation += pair_law(ai * aj / (ai + aj)).plastic_dissipation(c_delta[q], before, after);
       }
       delta_max[k] = after;
@@ -431,7 +432,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                            b.sliding.data(), b.dashpot_n.data(), b.dashpot_t.data(), b.viscous.data(),
                            b.slip.data(), b.virial.data()};
     contact_law<Friction, Plastic, Budget>(n, law, arrays);
-    scatter_contacts<Friction, Plastic, Budget>(n, b, p, list, pair_law, out, local);
+    scatter_contacts<Friction, Plastic, Budget>(n, b, list, pair_law, out, local);
     forget_history<Friction, Plastic>(gone, b, list);
     contacts += n;
     row = end;

@@ -24,7 +24,7 @@ namespace mm::sim {
 // One thread's per-contact scratch for a block of rows, kept between steps (no allocation in the
 // loop). Sized for kBlockEntries list entries, or for the longest row if that is longer.
 struct ContactBatch {
-  static constexpr std::size_t kBlockEntries = 512;  // ~60 KB of scratch: stays in L2
+  static constexpr std::size_t kBlockEntries = 512;  // ~120 KB of scratch: stays in L2
   std::size_t capacity = 0;
   // pass 1 -> 2: the contacts of the block
   std::vector<std::uint32_t> i, j, k;
