@@ -8,41 +8,18 @@
 #include <utility>
 
 #include "sim/engine/huge_pages.hpp"
+#include "sim/engine/integrator_kernels.hpp"
 #include "sim/engine/spatial_sort.hpp"
 
 namespace mm::sim {
 
 namespace {
 
-// The half kick v += (dt/2) f/m, and omega += (dt/2) tau/I with rotation, of one particle: the
-// step kicks twice (System::advance_positions and System::kick), with the same arithmetic.
-struct HalfKick {
-  double* vx; double* vy; double* vz;
-  const double* fx; const double* fy; const double* fz; const double* inv_mass;
-  double* wx; double* wy; double* wz;
-  const double* tx; const double* ty; const double* tz; const double* inv_inertia;
-  bool rotation;
-  double h;  // dt / 2
-
-  HalfKick(Particles& p, double dt)
-      : vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), fx(p.fx.data()), fy(p.fy.data()),
-        fz(p.fz.data()), inv_mass(p.inv_mass.data()), wx(p.wx.data()), wy(p.wy.data()),
-        wz(p.wz.data()), tx(p.tx.data()), ty(p.ty.data()), tz(p.tz.data()),
-        inv_inertia(p.inv_inertia.data()), rotation(p.has_rotation()), h(0.5 * dt) {}
-
-  void operator()(std::int64_t i) const {
-    const double a = h * inv_mass[i];
-    vx[i] += a * fx[i];
-    vy[i] += a * fy[i];
-    vz[i] += a * fz[i];
-    if (rotation) {
-      const double b = h * inv_inertia[i];
-      wx[i] += b * tx[i];
-      wy[i] += b * ty[i];
-      wz[i] += b * tz[i];
-    }
-  }
-};
+// This thread's contiguous share of [0, n), as schedule(static) would give it.
+std::pair<std::int64_t, std::int64_t> thread_share(std::int64_t n) {
+  const std::int64_t t = omp_get_thread_num(), threads = omp_get_num_threads();
+  return {n * t / threads, n * (t + 1) / threads};
+}
 
 }  // namespace
 
@@ -120,43 +97,21 @@ void System::advance_positions() {
     dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
     box_.length *= s;
   }
-  const bool scale = strain_rate_ != 0.0;
-  const double L = box_.length, dt = dt_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const NeighborList::DisplacementCheck check = list_.displacement_check(p_.size(), box_);
-  const HalfKick half_kick(p_, dt_);
-  double* __restrict x = p_.x.data();
-  double* __restrict y = p_.y.data();
-  double* __restrict z = p_.z.data();
-  const double* vx = p_.vx.data();
-  const double* vy = p_.vy.data();
-  const double* vz = p_.vz.data();
-  auto wrap = [L](double& c) {
-    if (c >= L) c -= L;
-    else if (c < 0.0) c += L;
-    if (!(c >= 0.0 && c < L)) c -= L * std::floor(c / L);  // far jumps (and c == L after round-off)
-    if (c >= L) c = 0.0;
-  };
+  // No list yet (or the box shrank past the skin): rebuilt anyway, nothing to check against.
+  const NeighborList::DisplacementCheck* against = check.rebuild_anyway ? nullptr : &check;
+  const IntegratorArrays arrays(p_);
+  const DriftStep drift{s, dt_, box_.length};
   bool moved_far = check.rebuild_anyway;
-#pragma omp parallel for schedule(static) reduction(|| : moved_far) if (threaded_)
-  for (std::int64_t i = 0; i < n; ++i) {
-    double xi = x[i], yi = y[i], zi = z[i];
-    if (scale) {
-      xi *= s;
-      yi *= s;
-      zi *= s;
+  if (threaded_) {
+#pragma omp parallel reduction(|| : moved_far)
+    {
+      const auto [begin, end] = thread_share(n);
+      if (drift_particles(arrays, drift, against, begin, end)) moved_far = true;
     }
-    half_kick(i);
-    xi += vx[i] * dt;
-    yi += vy[i] * dt;
-    zi += vz[i] * dt;
-    wrap(xi);
-    wrap(yi);
-    wrap(zi);
-    x[i] = xi;
-    y[i] = yi;
-    z[i] = zi;
-    if (!moved_far) moved_far = check.too_far(i, xi, yi, zi);
+  } else if (drift_particles(arrays, drift, against, 0, n)) {
+    moved_far = true;
   }
   rebuild_due_ = moved_far;
 }
@@ -170,10 +125,17 @@ void System::check_box_size(double length) const {
 }
 
 void System::kick() {
-  const HalfKick half_kick(p_, dt_);
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (threaded_)
-  for (std::int64_t i = 0; i < n; ++i) half_kick(i);
+  const IntegratorArrays arrays(p_);
+  if (threaded_) {
+#pragma omp parallel
+    {
+      const auto [begin, end] = thread_share(n);
+      half_kick_particles(arrays, dt_, begin, end);
+    }
+  } else {
+    half_kick_particles(arrays, dt_, 0, n);
+  }
 }
 
 std::string System::describe_particle(std::size_t i) const {

@@ -1,0 +1,144 @@
+#include "sim/engine/integrator_kernels.hpp"
+
+#include <cmath>
+
+#include "sim/engine/simd_clones.hpp"
+
+namespace mm::sim {
+
+IntegratorArrays::IntegratorArrays(Particles& p)
+    : x(p.x.data()), y(p.y.data()), z(p.z.data()), vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()),
+      wx(p.wx.data()), wy(p.wy.data()), wz(p.wz.data()), fx(p.fx.data()), fy(p.fy.data()),
+      fz(p.fz.data()), tx(p.tx.data()), ty(p.ty.data()), tz(p.tz.data()), inv_mass(p.inv_mass.data()),
+      inv_inertia(p.inv_inertia.data()), rotation(p.has_rotation()) {}
+
+namespace {
+
+// Into [0, L) when the particle crossed one face; farther jumps are left for the fix-up.
+inline double wrap_once(double c, double L) { return c >= L ? c - L : (c < 0.0 ? c + L : c); }
+inline bool in_box(double c, double L) { return c >= 0.0 && c < L; }
+inline void wrap_far(double& c, double L) {
+  if (!in_box(c, L)) c -= L * std::floor(c / L);
+  if (c >= L) c = 0.0;  // c == L after round-off
+}
+
+template <bool Rotation>
+MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t begin, std::int64_t end) {
+  double* __restrict vx = a.vx;
+  double* __restrict vy = a.vy;
+  double* __restrict vz = a.vz;
+  double* __restrict wx = a.wx;
+  double* __restrict wy = a.wy;
+  double* __restrict wz = a.wz;
+  const double* __restrict fx = a.fx;
+  const double* __restrict fy = a.fy;
+  const double* __restrict fz = a.fz;
+  const double* __restrict tx = a.tx;
+  const double* __restrict ty = a.ty;
+  const double* __restrict tz = a.tz;
+  const double* __restrict inv_mass = a.inv_mass;
+  const double* __restrict inv_inertia = a.inv_inertia;
+#pragma omp simd
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double k = h * inv_mass[i];
+    vx[i] += k * fx[i];
+    vy[i] += k * fy[i];
+    vz[i] += k * fz[i];
+    if constexpr (Rotation) {
+      const double b = h * inv_inertia[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
+  }
+}
+
+// The half kick, the deformation and the drift in one sweep. Returns bit 0: some particle moved
+// too far; bit 1: some particle needs the far-jump fix-up (its lanes are left out of bit 0: the
+// fix-up pass checks them with their final positions).
+template <bool Rotation, bool Check>
+MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftStep& st,
+                                       const NeighborList::DisplacementCheck& check, std::int64_t begin,
+                                       std::int64_t end) {
+  double* __restrict x = a.x;
+  double* __restrict y = a.y;
+  double* __restrict z = a.z;
+  double* __restrict vx = a.vx;
+  double* __restrict vy = a.vy;
+  double* __restrict vz = a.vz;
+  double* __restrict wx = a.wx;
+  double* __restrict wy = a.wy;
+  double* __restrict wz = a.wz;
+  const double* __restrict fx = a.fx;
+  const double* __restrict fy = a.fy;
+  const double* __restrict fz = a.fz;
+  const double* __restrict tx = a.tx;
+  const double* __restrict ty = a.ty;
+  const double* __restrict tz = a.tz;
+  const double* __restrict inv_mass = a.inv_mass;
+  const double* __restrict inv_inertia = a.inv_inertia;
+  const double* __restrict x_ref = check.x_ref;
+  const double* __restrict y_ref = check.y_ref;
+  const double* __restrict z_ref = check.z_ref;
+  const double s = st.scale, dt = st.dt, h = 0.5 * st.dt, L = st.L;
+  unsigned far = 0, fix = 0;
+#pragma omp simd reduction(| : far, fix)
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double k = h * inv_mass[i];
+    const double vxi = vx[i] + k * fx[i], vyi = vy[i] + k * fy[i], vzi = vz[i] + k * fz[i];
+    vx[i] = vxi;
+    vy[i] = vyi;
+    vz[i] = vzi;
+    if constexpr (Rotation) {
+      const double b = h * inv_inertia[i];
+      wx[i] += b * tx[i];
+      wy[i] += b * ty[i];
+      wz[i] += b * tz[i];
+    }
+    const double xi = wrap_once(x[i] * s + vxi * dt, L);
+    const double yi = wrap_once(y[i] * s + vyi * dt, L);
+    const double zi = wrap_once(z[i] * s + vzi * dt, L);
+    x[i] = xi;
+    y[i] = yi;
+    z[i] = zi;
+    const bool inside = in_box(xi, L) & in_box(yi, L) & in_box(zi, L);
+    fix |= inside ? 0u : 2u;
+    if constexpr (Check) {
+      const double dx = minimum_image(xi - x_ref[i] * check.L, check.L, check.half);
+      const double dy = minimum_image(yi - y_ref[i] * check.L, check.L, check.half);
+      const double dz = minimum_image(zi - z_ref[i] * check.L, check.L, check.half);
+      const bool near = dx * dx + dy * dy + dz * dz <= check.allowed2;  // false for NaN
+      far |= (inside & !near) ? 1u : 0u;
+    }
+  }
+  return far | fix;
+}
+
+}  // namespace
+
+void half_kick_particles(const IntegratorArrays& a, double dt, std::int64_t begin, std::int64_t end) {
+  if (a.rotation) half_kick<true>(a, 0.5 * dt, begin, end);
+  else half_kick<false>(a, 0.5 * dt, begin, end);
+}
+
+bool drift_particles(const IntegratorArrays& a, const DriftStep& step,
+                     const NeighborList::DisplacementCheck* check, std::int64_t begin, std::int64_t end) {
+  const NeighborList::DisplacementCheck none{};
+  const unsigned flags =
+      a.rotation ? (check ? kick_and_drift<true, true>(a, step, *check, begin, end)
+                          : kick_and_drift<true, false>(a, step, none, begin, end))
+                 : (check ? kick_and_drift<false, true>(a, step, *check, begin, end)
+                          : kick_and_drift<false, false>(a, step, none, begin, end));
+  bool far = flags & 1u;
+  if (flags & 2u)  // a jump of more than one box length, or NaN: rare, scalar
+    for (std::int64_t i = begin; i < end; ++i) {
+      if (in_box(a.x[i], step.L) && in_box(a.y[i], step.L) && in_box(a.z[i], step.L)) continue;
+      wrap_far(a.x[i], step.L);
+      wrap_far(a.y[i], step.L);
+      wrap_far(a.z[i], step.L);
+      if (check && check->too_far(static_cast<std::size_t>(i), a.x[i], a.y[i], a.z[i])) far = true;
+    }
+  return far;
+}
+
+}  // namespace mm::sim
