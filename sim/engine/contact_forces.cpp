@@ -7,6 +7,7 @@
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/force_arrays.hpp"
 #include "sim/engine/force_rows.hpp"
 
 namespace mm::sim {
@@ -174,41 +175,19 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   sums.contacts += contacts;
 }
 
-// f = -gamma v for one triple of arrays (velocities and forces, or angular velocities and
-// torques); returns sum v^2.
-double damp(const std::vector<double>* const v[3], std::vector<double>* const f[3], double gamma,
-            std::int64_t n) {
-  const double* __restrict vx = v[0]->data();
-  const double* __restrict vy = v[1]->data();
-  const double* __restrict vz = v[2]->data();
-  double* __restrict fx = f[0]->data();
-  double* __restrict fy = f[1]->data();
-  double* __restrict fz = f[2]->data();
-  double v2 = 0.0;
-  for (std::int64_t i = 0; i < n; ++i) {
-    fx[i] = -gamma * vx[i];
-    fy[i] = -gamma * vy[i];
-    fz[i] = -gamma * vz[i];
-    v2 += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
-  }
-  return v2;
-}
-
 // Starts forces (and torques) at the background damping, -gamma_b v (-gamma_br omega): the
 // contacts add to them. Returns the energy the damping dissipates in a step of dt. (Serial: with
-// threads, the force loop's reduction over threads does the same in its pass.)
+// threads, the reduction over threads does the same in its pass.)
 double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
   const double gb = params.gamma_b(), gbr = params.gamma_br();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const std::vector<double>* const velocity[3] = {&p.vx, &p.vy, &p.vz};
-  std::vector<double>* const force[3] = {&p.fx, &p.fy, &p.fz};
-  const double v2 = damp(velocity, force, gb, n);
+  const double v2 = start_with_drag(p.fx.data(), p.vx.data(), gb, 0, n) +
+                    start_with_drag(p.fy.data(), p.vy.data(), gb, 0, n) +
+                    start_with_drag(p.fz.data(), p.vz.data(), gb, 0, n);
   double w2 = 0.0;
-  if (p.has_rotation()) {
-    const std::vector<double>* const spin[3] = {&p.wx, &p.wy, &p.wz};
-    std::vector<double>* const torque[3] = {&p.tx, &p.ty, &p.tz};
-    w2 = damp(spin, torque, gbr, n);
-  }
+  if (p.has_rotation())
+    w2 = start_with_drag(p.tx.data(), p.wx.data(), gbr, 0, n) + start_with_drag(p.ty.data(), p.wy.data(), gbr, 0, n) +
+         start_with_drag(p.tz.data(), p.wz.data(), gbr, 0, n);
   return (gb * v2 + gbr * w2) * dt;
 }
 
@@ -250,20 +229,30 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     rows(0, n, out, 0, o.records);
   } else {
     const int arrays = Friction ? 6 : 3;
-    ws.buffer.resize(static_cast<std::size_t>(threads) * arrays * n);
+    // The threads' private arrays are all zero between steps: the reduction clears what it adds.
+    const std::size_t buffer_size = static_cast<std::size_t>(threads) * arrays * n;
+    if (ws.buffer.size() != buffer_size) ws.buffer.assign(buffer_size, 0.0);
     ws.counts.resize(o.contact_count ? static_cast<std::size_t>(threads) * n : 0);
     ws.records.resize(threads);
     const double gb = params.gamma_b(), gbr = params.gamma_br();
-    const double* velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
-                                 Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
-                                 Friction ? p.wz.data() : nullptr};
+    double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
+                                Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
+                                Friction ? p.tz.data() : nullptr};
+    const double* const velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
+                                       Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
+                                       Friction ? p.wz.data() : nullptr};
     const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
-    double damping_power = 0.0;  // sum gamma v^2 of the background damping
+    std::vector<double*>& parts = ws.parts;  // [a * threads + u]
+    parts.resize(static_cast<std::size_t>(arrays) * threads);
+    for (int a = 0; a < arrays; ++a)
+      for (int u = 0; u < threads; ++u)
+        parts[a * threads + u] = ws.buffer.data() + (static_cast<std::size_t>(u) * arrays + a) * n;
+    std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
+    damping_power.resize(threads);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
       double* base = ws.buffer.data() + static_cast<std::size_t>(t) * arrays * n;
-      std::fill(base, base + arrays * n, 0.0);
       std::uint32_t* count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
       if (count) std::fill(count, count + n, 0u);
       const ForceTarget out{base, base + n, base + 2 * n, Friction ? base + 3 * n : nullptr,
@@ -272,30 +261,25 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       if (rec) rec->clear();
       rows(row_split(list, t, threads), row_split(list, t + 1, threads), out, t, rec);
 #pragma omp barrier
-      // Reduction over threads, in a fixed order (same thread count, same result), starting from
-      // the background damping: no separate pass, no extra barrier.
-      double* targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
-                            Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
-                            Friction ? p.tz.data() : nullptr};
-#pragma omp for schedule(static) reduction(+ : damping_power)
-      for (std::size_t i = 0; i < n; ++i) {
-        for (int a = 0; a < arrays; ++a) {
-          const double v = velocity[a][i];
-          double s = -drag[a] * v;
-          damping_power += drag[a] * v * v;
-          for (int u = 0; u < threads; ++u) s += ws.buffer[(static_cast<std::size_t>(u) * arrays + a) * n + i];
-          targets[a][i] = s;
-        }
-        if (o.contact_count) {
+      // Reduction over threads, each over its own share of the particles, in a fixed order (same
+      // thread count, same result), starting from the background damping: no separate pass.
+      const std::int64_t begin = static_cast<std::int64_t>(n) * t / threads;
+      const std::int64_t end = static_cast<std::int64_t>(n) * (t + 1) / threads;
+      double power = 0.0;
+      for (int a = 0; a < arrays; ++a)
+        power += drag[a] * reduce_thread_parts(targets[a], velocity[a], drag[a], &parts[a * threads], threads,
+                                               begin, end);
+      damping_power[t] = power;
+      if (o.contact_count)
+        for (std::int64_t i = begin; i < end; ++i) {
           std::uint32_t c = 0;
           for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
           (*o.contact_count)[i] = c;
         }
-      }
     }
+    for (double power : damping_power) damping += power * o.dt;
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
-    damping = damping_power * o.dt;
   }
   ForceSums total;
   double trace = 0.0;

@@ -54,7 +54,9 @@ struct ForceLoopOptions {
 
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.
 struct ForceWorkspace {
-  std::vector<double> buffer;          // threads x (3 or 6) x N force/torque arrays
+  std::vector<double> buffer;          // threads x (3 or 6) x N force/torque arrays, zero between steps
+  std::vector<double*> parts;          // each component's thread arrays, for the reduction
+  std::vector<double> damping_power;   // per thread
   std::vector<std::uint32_t> counts;   // threads x N contact counts
   std::vector<std::vector<ContactRecord>> records;
   std::vector<ContactBatch> batches;   // one per thread
