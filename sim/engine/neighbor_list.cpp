@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 
 #include "sim/engine/huge_pages.hpp"
 
@@ -52,54 +53,125 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
   const double reach = 2.0 * max_radius_ + skin_;
   start.assign(n + 1, 0);
   j.clear();
-  auto is_neighbor = [&](std::size_t a, std::size_t b) {
-    const double dx = minimum_image(p.x[a] - p.x[b], L, half);
-    const double dy = minimum_image(p.y[a] - p.y[b], L, half);
-    const double dz = minimum_image(p.z[a] - p.z[b], L, half);
-    const double cut = p.radius[a] + p.radius[b] + skin_;
-    return dx * dx + dy * dy + dz * dz < cut * cut;
-  };
   const int nc = static_cast<int>(std::floor(L / reach));
   if (nc < 3) {  // box too small for distinct neighbour cells: all pairs (minimum image)
     for (std::size_t a = 0; a < n; ++a) {
-      for (std::size_t b = a + 1; b < n; ++b)
-        if (is_neighbor(a, b)) j.push_back(static_cast<std::uint32_t>(b));
+      for (std::size_t b = a + 1; b < n; ++b) {
+        const double dx = minimum_image(p.x[a] - p.x[b], L, half);
+        const double dy = minimum_image(p.y[a] - p.y[b], L, half);
+        const double dz = minimum_image(p.z[a] - p.z[b], L, half);
+        const double cut = p.radius[a] + p.radius[b] + skin_;
+        if (dx * dx + dy * dy + dz * dz < cut * cut) j.push_back(static_cast<std::uint32_t>(b));
+      }
       start[a + 1] = static_cast<std::uint32_t>(j.size());
     }
     return;
   }
+  bin_into_cells(p, nc, L);
+  const int threads = n >= kThreadedRebuild ? std::max(1, omp_get_max_threads()) : 1;
+  thread_rows_.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
+    std::vector<std::uint32_t>& mine = thread_rows_[t];
+    mine.clear();
+    collect_rows(p, box, nc, begin, end, mine);
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (const auto& r : thread_rows_) total += r.size();
+      j.resize(total);
+    }
+    std::size_t offset = 0;  // entries of the threads before this one
+    for (int u = 0; u < t; ++u) offset += thread_rows_[u].size();
+    std::copy(mine.begin(), mine.end(), j.begin() + static_cast<std::ptrdiff_t>(offset));
+    // collect_rows left each row's own count in start[a + 1]: make them offsets
+    for (std::size_t a = begin; a < end; ++a) start[a + 1] = static_cast<std::uint32_t>(offset += start[a + 1]);
+  }
+}
+
+void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {
+  const std::size_t n = p.size();
   const double inv_cell = nc / L;
   auto cell_of = [&](double c) {
-    int k = static_cast<int>(c * inv_cell);
+    const int k = static_cast<int>(c * inv_cell);
     return k >= nc ? nc - 1 : (k < 0 ? 0 : k);
   };
   const std::size_t ncells = static_cast<std::size_t>(nc) * nc * nc;
-  cell_head_.assign(ncells, UINT32_MAX);
-  cell_next_.assign(n, UINT32_MAX);
-  std::vector<int> cx(n), cy(n), cz(n);
+  cell_start_.assign(ncells + 1, 0);
+  cell_xyz_.resize(3 * n);
+  cell_of_.resize(n);
   for (std::size_t a = 0; a < n; ++a) {
-    cx[a] = cell_of(p.x[a]);
-    cy[a] = cell_of(p.y[a]);
-    cz[a] = cell_of(p.z[a]);
-    const std::size_t c = (static_cast<std::size_t>(cz[a]) * nc + cy[a]) * nc + cx[a];
-    cell_next_[a] = cell_head_[c];
-    cell_head_[c] = static_cast<std::uint32_t>(a);
+    const int cx = cell_of(p.x[a]), cy = cell_of(p.y[a]), cz = cell_of(p.z[a]);
+    cell_xyz_[3 * a] = cx;
+    cell_xyz_[3 * a + 1] = cy;
+    cell_xyz_[3 * a + 2] = cz;
+    const std::uint32_t c = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * nc + cy) * nc + cx);
+    cell_of_[a] = c;
+    ++cell_start_[c + 1];
   }
-  std::vector<std::uint32_t> row;
+  for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
+  // Members of each cell, in increasing index, with their coordinates beside them: the distance
+  // test reads them in sequence.
+  binned_index_.resize(n);
+  binned_x_.resize(n);
+  binned_y_.resize(n);
+  binned_z_.resize(n);
+  binned_radius_.resize(n);
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t a = 0; a < n; ++a) {
-    row.clear();
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
+    const std::uint32_t q = cell_fill_[cell_of_[a]]++;
+    binned_index_[q] = static_cast<std::uint32_t>(a);
+    binned_x_[q] = p.x[a];
+    binned_y_[q] = p.y[a];
+    binned_z_[q] = p.z[a];
+    binned_radius_[q] = p.radius[a];
+  }
+}
+
+// Rows [begin, end) into `out`, row after row, each sorted; start[a + 1] gets row a's length.
+void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
+                                std::size_t end, std::vector<std::uint32_t>& out) {
+  const double L = box.length, half = 0.5 * L, skin = skin_;
+  const std::uint32_t* __restrict cell_start = cell_start_.data();
+  const std::uint32_t* __restrict index = binned_index_.data();
+  const double* __restrict bx = binned_x_.data();
+  const double* __restrict by = binned_y_.data();
+  const double* __restrict bz = binned_z_.data();
+  const double* __restrict br = binned_radius_.data();
+  std::vector<std::uint32_t> row(64);
+  for (std::size_t a = begin; a < end; ++a) {
+    const double xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius[a] + skin;
+    const int cx = cell_xyz_[3 * a], cy = cell_xyz_[3 * a + 1], cz = cell_xyz_[3 * a + 2];
+    std::size_t m = 0;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int iz = (cz + dz + nc) % nc;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int iy = (cy + dy + nc) % nc;
         for (int dx = -1; dx <= 1; ++dx) {
-          const int ix = (cx[a] + dx + nc) % nc, iy = (cy[a] + dy + nc) % nc,
-                    iz = (cz[a] + dz + nc) % nc;
-          for (std::uint32_t b = cell_head_[(static_cast<std::size_t>(iz) * nc + iy) * nc + ix];
-               b != UINT32_MAX; b = cell_next_[b])
-            if (b > a && is_neighbor(a, b)) row.push_back(b);
+          const int ix = (cx + dx + nc) % nc;
+          const std::size_t c = (static_cast<std::size_t>(iz) * nc + iy) * nc + ix;
+          const std::uint32_t q_end = cell_start[c + 1];
+          if (row.size() < m + (q_end - cell_start[c])) row.resize(2 * (m + q_end - cell_start[c]));
+          std::uint32_t* __restrict r = row.data();
+          // Branch-free: every member is written, and kept (m advances) only if it is a neighbour.
+          for (std::uint32_t q = cell_start[c]; q < q_end; ++q) {
+            const double ddx = minimum_image(xa - bx[q], L, half);
+            const double ddy = minimum_image(ya - by[q], L, half);
+            const double ddz = minimum_image(za - bz[q], L, half);
+            const double cut = ra + br[q];
+            const std::uint32_t b = index[q];
+            r[m] = b;
+            m += static_cast<std::size_t>((b > a) & (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut));
+          }
         }
-    std::sort(row.begin(), row.end());
-    j.insert(j.end(), row.begin(), row.end());
-    start[a + 1] = static_cast<std::uint32_t>(j.size());
+      }
+    }
+    std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
+    out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
+    start[a + 1] = static_cast<std::uint32_t>(m);
   }
 }
 

@@ -15,6 +15,9 @@
 
 namespace mm::sim {
 
+// Below this many particles a rebuild stays on one thread (OpenMP's start-up costs more).
+inline constexpr std::size_t kThreadedRebuild = 2000;
+
 class NeighborList {
  public:
   // skin: extra distance beyond contact; with_spring: keep tangential springs in the history.
@@ -53,6 +56,9 @@ class NeighborList {
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the list
 
   void collect_candidates(const Particles& p, const PeriodicCube& box);
+  void bin_into_cells(const Particles& p, int nc, double L);
+  void collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin, std::size_t end,
+                    std::vector<std::uint32_t>& out);
   void transfer_history();
 
   double skin_ = 0.3;
@@ -64,7 +70,11 @@ class NeighborList {
   std::vector<std::uint32_t> old_start_, old_j_;
   std::vector<double> old_delta_max_, old_xi_x_, old_xi_y_, old_xi_z_;
   std::vector<std::uint8_t> old_sliding_;
-  std::vector<std::uint32_t> cell_head_, cell_next_;
+  // cell list of the last build: cells' members in sequence (counting sort), with their data
+  std::vector<std::uint32_t> cell_start_, cell_fill_, cell_of_, binned_index_;
+  std::vector<int> cell_xyz_;
+  std::vector<double> binned_x_, binned_y_, binned_z_, binned_radius_;
+  std::vector<std::vector<std::uint32_t>> thread_rows_;  // each thread's rows at a build
 };
 
 }  // namespace mm::sim
