@@ -14,9 +14,13 @@ IntegratorArrays::IntegratorArrays(Particles& p)
 
 namespace {
 
-// Into [0, L) when the particle crossed one face; farther jumps are left for the fix-up.
-inline double wrap_once(double c, double L) { return c >= L ? c - L : (c < 0.0 ? c + L : c); }
-inline bool in_box(double c, double L) { return c >= 0.0 && c < L; }
+// Into [0, L) when the particle crossed one face; farther jumps are left for the fix-up. Two
+// selects (c - L >= 0 after c >= L: the second never applies), so the loop vectorises.
+inline double wrap_once(double c, double L) {
+  c = c >= L ? c - L : c;
+  return c < 0.0 ? c + L : c;
+}
+inline bool in_box(double c, double L) { return (c >= 0.0) & (c < L); }  // &: no branch
 inline void wrap_far(double& c, double L) {
   if (!in_box(c, L)) c -= L * std::floor(c / L);
   if (c >= L) c = 0.0;  // c == L after round-off

@@ -9,11 +9,12 @@ struct PeriodicCube {
 };
 
 // Minimum image of a coordinate difference of two points inside the box (|d| < L), with
-// half = L/2: one comparison each way, no division on the hot path.
+// half = L/2: one comparison each way, no division on the hot path. Two selects, not branches,
+// so that loops over it vectorise (after d - L, for d > half, the second never applies: rounding
+// is monotonic and -half is exact).
 inline double minimum_image(double d, double L, double half) {
-  if (d > half) return d - L;
-  if (d < -half) return d + L;
-  return d;
+  d = d > half ? d - L : d;
+  return d < -half ? d + L : d;
 }
 
 }  // namespace mm::sim
