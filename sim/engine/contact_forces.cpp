@@ -191,17 +191,6 @@ double start_with_background_damping(Particles& p, const ContactParams& params, 
   return (gb * v2 + gbr * w2) * dt;
 }
 
-// Splits the rows so that every thread gets about the same number of list entries.
-std::size_t row_split(const NeighborList& list, std::size_t part, std::size_t parts) {
-  const std::size_t n = list.rows();
-  if (part == 0) return 0;
-  if (part >= parts) return n;
-  const std::uint32_t target = static_cast<std::uint32_t>(
-      static_cast<double>(list.start[n]) * static_cast<double>(part) / static_cast<double>(parts));
-  return static_cast<std::size_t>(std::lower_bound(list.start.begin(), list.start.end() - 1, target) -
-                                  list.start.begin());
-}
-
 template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
@@ -259,12 +248,14 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                             Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
       std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
       if (rec) rec->clear();
-      rows(row_split(list, t, threads), row_split(list, t + 1, threads), out, t, rec);
+      const std::size_t row_begin = list.row_split(t, threads), row_end = list.row_split(t + 1, threads);
+      rows(row_begin, row_end, out, t, rec);
 #pragma omp barrier
-      // Reduction over threads, each over its own share of the particles, in a fixed order (same
-      // thread count, same result), starting from the background damping: no separate pass.
-      const std::int64_t begin = static_cast<std::int64_t>(n) * t / threads;
-      const std::int64_t end = static_cast<std::int64_t>(n) * (t + 1) / threads;
+      // Reduction over threads, in a fixed order (same thread count, same result), starting from
+      // the background damping: no separate pass. Each thread reduces the particles of its own
+      // rows, the ones it also integrates (System::thread_share): the fewer cache lines the other
+      // core has written, the fewer cross the (slow, ~250 ns here) link between the cores.
+      const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
       double power = 0.0;
       for (int a = 0; a < arrays; ++a)
         power += drag[a] * reduce_thread_parts(targets[a], velocity[a], drag[a], &parts[a * threads], threads,

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include "sim/engine/huge_pages.hpp"
+#include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
 
@@ -17,6 +18,15 @@ NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t par
   const double allowed = 0.5 * ((reach + skin_) * std::min(s, 1.0) - reach);
   const bool anyway = start.size() != particles + 1 || !(allowed > 0.0);
   return {x_ref_.data(), y_ref_.data(), z_ref_.data(), L, 0.5 * L, allowed * allowed, anyway};
+}
+
+std::size_t NeighborList::row_split(std::size_t part, std::size_t parts) const {
+  const std::size_t n = rows();
+  if (part == 0) return 0;
+  if (part >= parts) return n;
+  const std::uint32_t target = static_cast<std::uint32_t>(
+      static_cast<double>(start[n]) * static_cast<double>(part) / static_cast<double>(parts));
+  return static_cast<std::size_t>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
 }
 
 void NeighborList::build(const Particles& p, const PeriodicCube& box) {
@@ -131,49 +141,87 @@ void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {
   }
 }
 
-// Rows [begin, end) into `out`, row after row, each sorted; start[a + 1] gets row a's length.
-void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
-                                std::size_t end, std::vector<std::uint32_t>& out) {
-  const double L = box.length, half = 0.5 * L, skin = skin_;
-  const std::uint32_t* __restrict cell_start = cell_start_.data();
-  const std::uint32_t* __restrict index = binned_index_.data();
-  const double* __restrict bx = binned_x_.data();
-  const double* __restrict by = binned_y_.data();
-  const double* __restrict bz = binned_z_.data();
-  const double* __restrict br = binned_radius_.data();
+namespace {
+
+// What the row collection reads: the particles, and the cells' members in sequence.
+struct CellView {
+  const double *x, *y, *z, *radius;
+  const int* cell_xyz;
+  const std::uint32_t *cell_start, *index;
+  const double *bx, *by, *bz, *br;
+  double L, skin;
+  int nc;
+};
+
+// Rows [begin, end) into `out`, row after row, each sorted; counts[a + 1] gets row a's length.
+// Cloned for AVX-512/AVX2: the distance test's selects become blends and masks, not branches.
+MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::size_t end,
+                                    std::vector<std::uint32_t>& out, std::uint32_t* counts) {
+  const double L = v.L, half = 0.5 * L, skin = v.skin;
+  const int nc = v.nc;
+  const std::uint32_t* __restrict cell_start = v.cell_start;
+  const std::uint32_t* __restrict index = v.index;
+  const double* __restrict bx = v.bx;
+  const double* __restrict by = v.by;
+  const double* __restrict bz = v.bz;
+  const double* __restrict br = v.br;
   std::vector<std::uint32_t> row(64);
+  // Candidates of one range of binned members, branch-free: every member is written, and kept
+  // (m advances) only if it is a neighbour.
+  auto scan = [&](std::size_t a, double xa, double ya, double za, double ra, std::uint32_t q_begin,
+                  std::uint32_t q_end, std::size_t m) {
+    if (row.size() < m + (q_end - q_begin)) row.resize(2 * (m + q_end - q_begin));
+    std::uint32_t* __restrict r = row.data();
+    for (std::uint32_t q = q_begin; q < q_end; ++q) {
+      const double ddx = minimum_image(xa - bx[q], L, half);
+      const double ddy = minimum_image(ya - by[q], L, half);
+      const double ddz = minimum_image(za - bz[q], L, half);
+      const double cut = ra + br[q];
+      const std::uint32_t b = index[q];
+      r[m] = b;
+      m += static_cast<std::size_t>((b > a) & (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut));
+    }
+    return m;
+  };
   for (std::size_t a = begin; a < end; ++a) {
-    const double xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius[a] + skin;
-    const int cx = cell_xyz_[3 * a], cy = cell_xyz_[3 * a + 1], cz = cell_xyz_[3 * a + 2];
+    const double xa = v.x[a], ya = v.y[a], za = v.z[a], ra = v.radius[a] + skin;
+    const int cx = v.cell_xyz[3 * a], cy = v.cell_xyz[3 * a + 1], cz = v.cell_xyz[3 * a + 2];
     std::size_t m = 0;
+    // The three cells along x of each (y, z) neighbour row are adjacent in the binned arrays:
+    // one range (two where the row wraps round the box), 9 to 18 ranges instead of 27 cells,
+    // which matters in dilute states, where most cells are empty.
     for (int dz = -1; dz <= 1; ++dz) {
       const int iz = (cz + dz + nc) % nc;
       for (int dy = -1; dy <= 1; ++dy) {
         const int iy = (cy + dy + nc) % nc;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int ix = (cx + dx + nc) % nc;
-          const std::size_t c = (static_cast<std::size_t>(iz) * nc + iy) * nc + ix;
-          const std::uint32_t q_end = cell_start[c + 1];
-          if (row.size() < m + (q_end - cell_start[c])) row.resize(2 * (m + q_end - cell_start[c]));
-          std::uint32_t* __restrict r = row.data();
-          // Branch-free: every member is written, and kept (m advances) only if it is a neighbour.
-          for (std::uint32_t q = cell_start[c]; q < q_end; ++q) {
-            const double ddx = minimum_image(xa - bx[q], L, half);
-            const double ddy = minimum_image(ya - by[q], L, half);
-            const double ddz = minimum_image(za - bz[q], L, half);
-            const double cut = ra + br[q];
-            const std::uint32_t b = index[q];
-            r[m] = b;
-            m += static_cast<std::size_t>((b > a) & (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut));
-          }
+        const std::size_t base = (static_cast<std::size_t>(iz) * nc + iy) * nc;
+        if (cx > 0 && cx < nc - 1) {
+          m = scan(a, xa, ya, za, ra, cell_start[base + cx - 1], cell_start[base + cx + 2], m);
+        } else if (cx == 0) {
+          m = scan(a, xa, ya, za, ra, cell_start[base], cell_start[base + 2], m);
+          m = scan(a, xa, ya, za, ra, cell_start[base + nc - 1], cell_start[base + nc], m);
+        } else {
+          m = scan(a, xa, ya, za, ra, cell_start[base + nc - 2], cell_start[base + nc], m);
+          m = scan(a, xa, ya, za, ra, cell_start[base], cell_start[base + 1], m);
         }
       }
     }
     std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
     out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
-    start[a + 1] = static_cast<std::uint32_t>(m);
+    counts[a + 1] = static_cast<std::uint32_t>(m);
   }
 }
+
+}  // namespace
+
+void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
+                                std::size_t end, std::vector<std::uint32_t>& out) {
+  const CellView view{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), cell_xyz_.data(),
+                      cell_start_.data(), binned_index_.data(), binned_x_.data(), binned_y_.data(),
+                      binned_z_.data(), binned_radius_.data(), box.length, skin_, nc};
+  collect_rows_of(view, begin, end, out, start.data());
+}
+
 
 void NeighborList::transfer_history() {
   const std::size_t m = j.size();

@@ -43,6 +43,9 @@ class NeighborList {
   void renumber(const std::vector<std::uint32_t>& order);
 
   std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
+  // First row of part `part` of `parts` that share the entries about equally (rows() for the
+  // last): how the force loop splits the rows over threads, and the integrator the particles.
+  std::size_t row_split(std::size_t part, std::size_t parts) const;
   std::size_t builds() const { return builds_; }
   double skin() const { return skin_; }
 
