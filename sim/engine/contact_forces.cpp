@@ -195,7 +195,7 @@ template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
-  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = force_loop_threads(list, n);
   double damping = 0.0;  // energy the background damping dissipates in this step
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
@@ -288,6 +288,13 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 }
 
 }  // namespace
+
+int force_loop_threads(const NeighborList& list, std::size_t particles) {
+  if (particles < kThreadedParticles || list.rows() != particles) return 1;
+  const double entries = list.start[particles];
+  if (entries < kThreadedEntriesPerParticle * static_cast<double>(particles)) return 1;
+  return std::max(1, omp_get_max_threads());
+}
 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
                          const ContactParams& params, const ForceLoopOptions& options,

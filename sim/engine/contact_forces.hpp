@@ -39,6 +39,17 @@ struct ForceSums {
 // Below this many particles the engine's loops stay serial: OpenMP's start-up and the reduction
 // of per-thread force arrays cost more than they save (force loop and integrator alike).
 inline constexpr std::size_t kThreadedParticles = 2000;
+// Nor with fewer list entries per particle than this: in dilute states the work per step is too
+// small for what threads cost each step (start-up, barriers, and every particle's state crossing
+// between the cores: ~250 ns a cache line on the 2-core machines here). Measured there on the
+// benchmark scene (docs/performance.md): its dilute squeeze (1.5 entries per particle) ran 1.2 x
+// slower on 2 threads, its dense state (4.6) 1.2-1.8 x faster.
+inline constexpr double kThreadedEntriesPerParticle = 3.0;
+
+// How many threads the force loop (and with it the integrator) uses for this list: all of
+// OpenMP's, or 1 below the thresholds above. Depends on the state, never on timing, so a run
+// is as reproducible as with a fixed count.
+int force_loop_threads(const NeighborList& list, std::size_t particles);
 
 struct ForceLoopOptions {
   double dt = 0.0;

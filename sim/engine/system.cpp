@@ -210,7 +210,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
 }
 
 void System::step(bool measure, std::vector<ContactRecord>* records) {
-  threaded_ = p_.size() >= kThreadedParticles && omp_get_max_threads() > 1;
+  threaded_ = force_loop_threads(list_, p_.size()) > 1;
   advance_positions();
   evaluate_forces(measure, records);
   kick();

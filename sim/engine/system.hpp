@@ -95,7 +95,7 @@ class System {
   double dissipated_energy_ = 0.0;
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
   double mean_radius_ = 0.0;
-  bool threaded_ = false;      // OpenMP in the integrator's loops (kThreadedParticles)
+  bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
   bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
   bool energy_budget_ = true;
   ForceSums sums_;

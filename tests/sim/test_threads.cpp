@@ -11,7 +11,7 @@ using namespace mm::sim;
 TEST(Threads, TwoThreadsGiveTheSerialForcesToRoundOff) {
   ParticleSpec spec;
   spec.count = 2500;  // above the threading threshold
-  spec.initial_volume_fraction = 0.45;
+  spec.initial_volume_fraction = 0.6;  // dense enough for the threaded loop
   spec.seed = 11;
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
@@ -25,6 +25,8 @@ TEST(Threads, TwoThreadsGiveTheSerialForcesToRoundOff) {
     System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 100; ++step) s.step(step == 99);
+    // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
     fx[t] = s.particles().fx;
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
