@@ -46,6 +46,30 @@ std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, s
   return order;
 }
 
+void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& list_start,
+                     const std::vector<std::uint32_t>& list_j, std::size_t parts) {
+  const std::size_t n = order.size();
+  if (parts < 2 || n < parts || list_start.size() != n + 1) return;
+  std::vector<std::uint32_t> part_of(n);  // by the numbering before `order`
+  for (std::size_t k = 0; k < n; ++k) part_of[order[k]] = static_cast<std::uint32_t>(k * parts / n);
+  std::vector<std::uint8_t> read_across(n, 0);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::uint32_t e = list_start[a]; e < list_start[a + 1]; ++e) {
+      const std::uint32_t b = list_j[e];
+      if (part_of[a] != part_of[b]) read_across[part_of[a] > part_of[b] ? a : b] = 1;  // the upper one
+    }
+  std::vector<std::uint32_t> sorted;
+  sorted.reserve(n);
+  for (std::size_t t = 0; t < parts; ++t) {
+    const std::size_t begin = n * t / parts, end = n * (t + 1) / parts;
+    for (std::size_t k = begin; k < end; ++k)
+      if (read_across[order[k]]) sorted.push_back(order[k]);
+    for (std::size_t k = begin; k < end; ++k)
+      if (!read_across[order[k]]) sorted.push_back(order[k]);
+  }
+  order.swap(sorted);
+}
+
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order) {
   std::vector<double> scratch;
   for (const auto& [name, v] : Particles::double_arrays(p)) permute_array(*v, order, scratch);

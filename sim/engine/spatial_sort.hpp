@@ -16,6 +16,14 @@ namespace mm::sim {
 // a grid of `cells` per side (a power of two up to 2^21). Ties keep their previous order.
 std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells);
 
+// For `parts` threads that take contiguous index ranges of the particles (the force loop's rows,
+// about equal shares): within each range, the particles that a lower range reads as neighbours
+// (pairs of the last build's list, in the numbering before `order`) move to the front, each
+// group keeping its Morton order. Those are the particles whose state crosses between the cores
+// every step; packed together they fill fewer cache lines. Any order gives the same physics.
+void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& list_start,
+                     const std::vector<std::uint32_t>& list_j, std::size_t parts);
+
 // Cells per side of the Morton grid: about one particle diameter each, at least 2.
 std::uint32_t morton_cells(double box_length, double mean_radius);
 

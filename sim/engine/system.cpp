@@ -179,7 +179,9 @@ void System::check_finite() const {
 }
 
 void System::sort_particles() {
-  const std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
+  std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
+  const int threads = force_loop_threads(list_, p_.size());
+  if (threads > 1) interface_first(order, list_.start, list_.j, static_cast<std::size_t>(threads));
   permute_particles(p_, order);
   list_.renumber(order);
   if (counts_.size() == order.size()) {
