@@ -18,8 +18,8 @@ struct RunCommandOptions {
 };
 
 // One thread unless asked: with a second OpenMP thread the step's barriers stall whenever the OS
-// gives that core to another process, 27 x slower than one thread (docs/performance.md), and on
-// an idle 2-core machine two threads gain little.
+// gives that core to another process, 27 x slower than one thread (docs/performance.md); on an
+// idle 2-core machine two threads gain ~1.3 x in dense states (paper.toml: 25.6 -> 20.0 min).
 void choose_threads(int requested) {
   if (requested > 0) omp_set_num_threads(requested);
   else if (std::getenv("OMP_NUM_THREADS") == nullptr) omp_set_num_threads(1);
