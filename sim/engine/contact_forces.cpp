@@ -221,8 +221,10 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     // The threads' private arrays are all zero between steps: the reduction clears what it adds.
     const std::size_t buffer_size = static_cast<std::size_t>(threads) * arrays * n;
     if (ws.buffer.size() != buffer_size) ws.buffer.assign(buffer_size, 0.0);
-    ws.counts.resize(o.contact_count ? static_cast<std::size_t>(threads) * n : 0);
+    // zeroed here, not by each thread: a thread OpenMP did not start must leave nothing behind
+    ws.counts.assign(o.contact_count ? static_cast<std::size_t>(threads) * n : 0, 0u);
     ws.records.resize(threads);
+    for (auto& r : ws.records) r.clear();
     const double gb = params.gamma_b(), gbr = params.gamma_br();
     double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                                 Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
@@ -237,18 +239,19 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       for (int u = 0; u < threads; ++u)
         parts[a * threads + u] = ws.buffer.data() + (static_cast<std::size_t>(u) * arrays + a) * n;
     std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
-    damping_power.resize(threads);
+    damping_power.assign(threads, 0.0);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
       double* base = ws.buffer.data() + static_cast<std::size_t>(t) * arrays * n;
       std::uint32_t* count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
-      if (count) std::fill(count, count + n, 0u);
       const ForceTarget out{base, base + n, base + 2 * n, Friction ? base + 3 * n : nullptr,
                             Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
       std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
-      if (rec) rec->clear();
-      const std::size_t row_begin = list.row_split(t, threads), row_end = list.row_split(t + 1, threads);
+      // Split over the team OpenMP gave (it may be smaller than asked for): the threads that did
+      // not come leave their arrays zero, which the reduction adds harmlessly.
+      const int team = omp_get_num_threads();
+      const std::size_t row_begin = list.row_split(t, team), row_end = list.row_split(t + 1, team);
       rows(row_begin, row_end, out, t, rec);
 #pragma omp barrier
       // Reduction over threads, in a fixed order (same thread count, same result), starting from

@@ -82,8 +82,9 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
   thread_rows_.resize(threads);
 #pragma omp parallel num_threads(threads)
   {
-    const int t = omp_get_thread_num();
-    const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
+    // the team OpenMP gave (it may be smaller than asked for), not the number asked for
+    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
     std::vector<std::uint32_t>& mine = thread_rows_[t];
     mine.clear();
     collect_rows(p, box, nc, begin, end, mine);
@@ -91,11 +92,11 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
 #pragma omp single
     {
       std::size_t total = 0;
-      for (const auto& r : thread_rows_) total += r.size();
+      for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
       j.resize(total);
     }
     std::size_t offset = 0;  // entries of the threads before this one
-    for (int u = 0; u < t; ++u) offset += thread_rows_[u].size();
+    for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
     std::copy(mine.begin(), mine.end(), j.begin() + static_cast<std::ptrdiff_t>(offset));
     // collect_rows left each row's own count in start[a + 1]: make them offsets
     for (std::size_t a = begin; a < end; ++a) start[a + 1] = static_cast<std::uint32_t>(offset += start[a + 1]);
