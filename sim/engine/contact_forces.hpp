@@ -36,10 +36,8 @@ struct ForceSums {
   double viscous_virial = 0.0;
 };
 
-// Below this many particles the engine's loops stay serial: OpenMP's start-up and the reduction
-// of per-thread force arrays cost more than they save (force loop and integrator alike).
-inline constexpr std::size_t kThreadedParticles = 2000;
-// Nor with fewer list entries per particle than this: in dilute states the work per step is too
+// The force loop (and the integrator) stay serial below kThreadedParticles (neighbor_list.hpp),
+// and with fewer list entries per particle than this: in dilute states the work per step is too
 // small for what threads cost each step (start-up, barriers, and every particle's state crossing
 // between the cores: ~250 ns a cache line on the 2-core machines here). Measured there on the
 // benchmark scene (docs/performance.md): its dilute squeeze (1.5 entries per particle) ran 1.2 x

@@ -78,7 +78,7 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
     return;
   }
   bin_into_cells(p, nc, L);
-  const int threads = n >= kThreadedRebuild ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
   thread_rows_.resize(threads);
 #pragma omp parallel num_threads(threads)
   {

@@ -15,8 +15,10 @@
 
 namespace mm::sim {
 
-// Below this many particles a rebuild stays on one thread (OpenMP's start-up costs more).
-inline constexpr std::size_t kThreadedRebuild = 2000;
+// Below this many particles the engine's loops stay serial: OpenMP's start-up and the reduction
+// of per-thread force arrays cost more than they save (neighbour build, force loop and
+// integrator alike; the force loop has one more threshold, contact_forces.hpp).
+inline constexpr std::size_t kThreadedParticles = 2000;
 
 class NeighborList {
  public:
