@@ -7,17 +7,6 @@
 
 namespace mm::sim {
 
-void ContactBatch::ensure(std::size_t entries) {
-  const std::size_t want = std::max(entries, kBlockEntries);
-  if (capacity >= want) return;
-  capacity = want;
-  for (auto* v : {&i, &j, &k, &gone}) v->resize(want);
-  for (auto* v : {&dx, &dy, &dz, &ai, &aj, &sliding_before, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z, &delta,
-                  &delta_max, &xi_x, &xi_y, &xi_z, &sliding, &dashpot_n, &dashpot_t, &viscous, &slip,
-                  &virial})
-    v->resize(want);
-}
-
 namespace {
 
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
@@ -29,7 +18,8 @@ struct LawConstants {
   double coulomb_total;
 };
 
-// Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's arrays.
+// Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's
+// arrays. Plain pointers, not the block: GCC does not vectorise the loop through the struct.
 struct LawArrays {
   const std::uint32_t *i, *j, *k;
   const double *dx, *dy, *dz, *ai, *aj, *sliding_before;
@@ -202,21 +192,13 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   }
 }
 
-// The rows from `row` on that fit in one block (at least one: the block grows for a long row).
-std::size_t block_end(std::size_t row, std::size_t row_end, const std::uint32_t* start, ContactBatch& b) {
-  const std::size_t first = start[row];
-  if (start[row + 1] - first > b.capacity) b.ensure(start[row + 1] - first);
-  std::size_t end = row + 1;
-  while (end < row_end && start[end + 1] - first <= b.capacity) ++end;
-  return end;
-}
-
-// Pass 1 over rows [row, end): the touching entries go to the block's contact list, the others
-// to its `gone` list. Returns the number of contacts.
+// Pass 1 over list entries [e, e_end), which start in row `row` (start[row] <= e): the touching
+// entries go to the block's contact list, the others to its `gone` list. Returns the number of
+// contacts; `row` is left at the row of the last entry.
 template <bool Friction, bool Plastic>
-[[gnu::noinline]] std::size_t find_contacts(std::size_t row, std::size_t end, const Particles& p,
-                                            const NeighborList& list, double L, double half,
-                                            ContactBatch& b, std::size_t& gone) {
+[[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
+                                            const Particles& p, const NeighborList& list, double L,
+                                            double half, ContactBatch& __restrict b, std::size_t& gone) {
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
@@ -224,20 +206,12 @@ template <bool Friction, bool Plastic>
   const std::uint32_t* __restrict start = list.start.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
-  std::uint32_t* __restrict bi = b.i.data();
-  std::uint32_t* __restrict bj = b.j.data();
-  std::uint32_t* __restrict bk = b.k.data();
-  double* __restrict bdx = b.dx.data();
-  double* __restrict bdy = b.dy.data();
-  double* __restrict bdz = b.dz.data();
-  double* __restrict bai = b.ai.data();
-  double* __restrict baj = b.aj.data();
-  double* __restrict bsl = b.sliding_before.data();
-  std::uint32_t* __restrict bgone = b.gone.data();
   std::size_t n = 0, m = 0;
-  for (; row < end; ++row) {
+  while (e < e_end) {
+    while (start[row + 1] <= e) ++row;  // past the rows that ended (or were empty)
+    const std::uint32_t k_end = std::min(start[row + 1], e_end);
     const double xi = x[row], yi = y[row], zi = z[row], ai = radius[row];
-    for (std::uint32_t k = start[row]; k < start[row + 1]; ++k) {
+    for (std::uint32_t k = e; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
       const double dx = minimum_image(xi - x[j], L, half);
       const double dy = minimum_image(yi - y[j], L, half);
@@ -247,39 +221,60 @@ template <bool Friction, bool Plastic>
       const double rsum = ai + aj;
       // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
       // already in registers is stored: pass 2 would have to gather it element by element.
-      bi[n] = static_cast<std::uint32_t>(row);
-      bdx[n] = dx;
-      bdy[n] = dy;
-      bdz[n] = dz;
-      bai[n] = ai;
-      baj[n] = aj;
-      bj[n] = j;
+      b.i[n] = static_cast<std::uint32_t>(row);
+      b.dx[n] = dx;
+      b.dy[n] = dy;
+      b.dz[n] = dz;
+      b.ai[n] = ai;
+      b.aj[n] = aj;
+      b.j[n] = j;
       const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
       if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
-        bk[n] = k;
-        bgone[m] = k;
+        b.k[n] = k;
+        b.gone[m] = k;
         m += !touching;
       }
-      if constexpr (Friction) bsl[n] = sliding[k];
+      if constexpr (Friction) b.sliding_before[n] = sliding[k];
       n += touching;
     }
+    e = k_end;
   }
   gone = m;
   return n;
 }
 
-// The step's sums, in the order the one-pass loop adds them.
-struct LocalSums {
+// What pass 3 carries from block to block: the step's sums, in the order the one-pass loop adds
+// them, and the row whose forces are still being summed (a row may go on in the next block).
+struct ScatterState {
   double dashpot_power = 0.0, slip_dissipation = 0.0, viscous_virial = 0.0, virial_trace = 0.0;
+  std::size_t row = 0;
+  bool open = false;  // a row's sums are pending
+  double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
 };
 
+// Adds the pending row's sums to its particle. No later row touches that particle (the half list
+// has j > i, rows in order), so adding it late gives the one-pass loop's value.
+template <bool Friction>
+void finish_row(ScatterState& s, const ForceTarget& out) {
+  if (!s.open) return;
+  out.fx[s.row] += s.fxi;
+  out.fy[s.row] += s.fyi;
+  out.fz[s.row] += s.fzi;
+  if constexpr (Friction) {
+    out.tx[s.row] += s.txi;
+    out.ty[s.row] += s.tyi;
+    out.tz[s.row] += s.tzi;
+  }
+  s.open = false;
+}
+
 // Pass 3: forces, torques and history of the block's n contacts, serially in list order,
-// summing exactly as the one-pass loop does. Local __restrict pointers: through the vectors
-// every force store could alias the block's arrays.
+// summing exactly as the one-pass loop does. Local __restrict pointers: through the target
+// every force store could alias the block.
 template <bool Friction, bool Plastic, bool Budget>
-[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& b, NeighborList& list,
-                                        const LudingPairFactory& pair_law,
-                                        const ForceTarget& out, LocalSums& sums) {
+[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& __restrict b, NeighborList& list,
+                                        const LudingPairFactory& pair_law, const ForceTarget& out,
+                                        ScatterState& state) {
   if (n == 0) return;
   double* __restrict fx = out.fx;
   double* __restrict fy = out.fy;
@@ -292,91 +287,75 @@ template <bool Friction, bool Plastic, bool Budget>
   double* __restrict xi_y = list.xi_y.data();
   double* __restrict xi_z = list.xi_z.data();
   std::uint8_t* __restrict sliding = list.sliding.data();
-  const std::uint32_t* __restrict ci = b.i.data();
-  const std::uint32_t* __restrict cj = b.j.data();
-  const std::uint32_t* __restrict ck = b.k.data();
-  const double* __restrict c_fx = b.fx.data();
-  const double* __restrict c_fy = b.fy.data();
-  const double* __restrict c_fz = b.fz.data();
-  const double* __restrict c_ti_x = b.ti_x.data();
-  const double* __restrict c_ti_y = b.ti_y.data();
-  const double* __restrict c_ti_z = b.ti_z.data();
-  const double* __restrict c_tj_x = b.tj_x.data();
-  const double* __restrict c_tj_y = b.tj_y.data();
-  const double* __restrict c_tj_z = b.tj_z.data();
-  const double* __restrict c_ai = b.ai.data();
-  const double* __restrict c_aj = b.aj.data();
-  const double* __restrict c_delta = b.delta.data();
-  const double* __restrict c_dm = b.delta_max.data();
-  const double* __restrict c_xi_x = b.xi_x.data();
-  const double* __restrict c_xi_y = b.xi_y.data();
-  const double* __restrict c_xi_z = b.xi_z.data();
-  const double* __restrict c_sliding = b.sliding.data();
-  const double* __restrict c_dash_n = b.dashpot_n.data();
-  const double* __restrict c_dash_t = b.dashpot_t.data();
-  const double* __restrict c_viscous = b.viscous.data();
-  const double* __restrict c_slip = b.slip.data();
-  const double* __restrict c_virial = b.virial.data();
-  LocalSums s = sums;
-  std::size_t current = ci[0];
-  double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-  auto finish_row = [&] {
-    fx[current] += fxi;
-    fy[current] += fyi;
-    fz[current] += fzi;
-    if constexpr (Friction) {
-      tx[current] += txi;
-      ty[current] += tyi;
-      tz[current] += tzi;
-    }
-  };
+  ScatterState s = state;
+  if (!s.open || s.row != b.i[0]) {
+    finish_row<Friction>(s, out);
+    s.row = b.i[0];
+    s.open = true;
+    s.fxi = s.fyi = s.fzi = s.txi = s.tyi = s.tzi = 0.0;
+  }
+  std::size_t current = s.row;
+  double fxi = s.fxi, fyi = s.fyi, fzi = s.fzi, txi = s.txi, tyi = s.tyi, tzi = s.tzi;
   for (std::size_t q = 0; q < n; ++q) {
-    const std::size_t i = ci[q];
-    const std::uint32_t j = cj[q], k = ck[q];
+    const std::size_t i = b.i[q];
+    const std::uint32_t j = b.j[q], k = b.k[q];
     if (i != current) {
-      finish_row();
+      fx[current] += fxi;
+      fy[current] += fyi;
+      fz[current] += fzi;
+      if constexpr (Friction) {
+        tx[current] += txi;
+        ty[current] += tyi;
+        tz[current] += tzi;
+      }
       fxi = fyi = fzi = txi = tyi = tzi = 0.0;
       current = i;
     }
     if constexpr (Plastic) {
-      const double before = delta_max[k], after = c_dm[q];
+      const double before = delta_max[k], after = b.delta_max[q];
       if (Budget && after != before) {
-        const double ai = c_ai[q], aj = c_aj[q];
-        s.slip_dissipation += pair_law(ai * aj / (ai + aj)).plastic_dissipation(c_delta[q], before, after);
+        const double ai = b.ai[q], aj = b.aj[q];
+        s.slip_dissipation += pair_law(ai * aj / (ai + aj)).plastic_dissipation(b.delta[q], before, after);
       }
       delta_max[k] = after;
     }
     if constexpr (Budget) {
-      s.dashpot_power += c_dash_n[q];
-      s.viscous_virial -= c_viscous[q];
+      s.dashpot_power += b.dashpot_n[q];
+      s.viscous_virial -= b.viscous[q];
     }
     if constexpr (Friction) {
       if constexpr (Budget) {
-        s.dashpot_power += c_dash_t[q];
-        s.slip_dissipation += c_slip[q];
+        s.dashpot_power += b.dashpot_t[q];
+        s.slip_dissipation += b.slip[q];
       }
-      sliding[k] = c_sliding[q] != 0.0;
-      xi_x[k] = c_xi_x[q];
-      xi_y[k] = c_xi_y[q];
-      xi_z[k] = c_xi_z[q];
-      txi -= c_ti_x[q];
-      tyi -= c_ti_y[q];
-      tzi -= c_ti_z[q];
-      tx[j] -= c_tj_x[q];
-      ty[j] -= c_tj_y[q];
-      tz[j] -= c_tj_z[q];
+      sliding[k] = b.sliding[q] != 0.0;
+      xi_x[k] = b.xi_x[q];
+      xi_y[k] = b.xi_y[q];
+      xi_z[k] = b.xi_z[q];
+      txi -= b.ti_x[q];
+      tyi -= b.ti_y[q];
+      tzi -= b.ti_z[q];
+      tx[j] -= b.tj_x[q];
+      ty[j] -= b.tj_y[q];
+      tz[j] -= b.tj_z[q];
     }
-    const double f_x = c_fx[q], f_y = c_fy[q], f_z = c_fz[q];
+    const double f_x = b.fx[q], f_y = b.fy[q], f_z = b.fz[q];
     fxi += f_x;
     fyi += f_y;
     fzi += f_z;
     fx[j] -= f_x;
     fy[j] -= f_y;
     fz[j] -= f_z;
-    s.virial_trace += c_virial[q];
+    s.virial_trace += b.virial[q];
   }
-  finish_row();
-  sums = s;
+  s.row = current;
+  s.fxi = fxi;
+  s.fyi = fyi;
+  s.fzi = fzi;
+  s.txi = txi;
+  s.tyi = tyi;
+  s.tzi = tzi;
+  state = s;
 }
 
 // Entries out of contact forget their history.
@@ -416,30 +395,30 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0,
                          dt,
                          params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0};
-  LocalSums local;
-  std::size_t contacts = 0;
-  for (std::size_t row = row_begin; row < row_end;) {
-    const std::size_t end = block_end(row, row_end, list.start.data(), b);
+  const LawArrays arrays{b.i, b.j, b.k, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.vx.data(), p.vy.data(),
+                         p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
+                         list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
+                         b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
+                         b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
+  ScatterState state;
+  std::size_t contacts = 0, row = row_begin;
+  const std::uint32_t e_end = list.start[row_end];
+  for (std::uint32_t e = list.start[row_begin]; e < e_end;) {
+    const std::uint32_t block_end = e_end - e > ContactBatch::kEntries
+                                        ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
+                                        : e_end;
     std::size_t gone = 0;
-    const std::size_t n = find_contacts<Friction, Plastic>(row, end, p, list, L, half, b, gone);
-    const LawArrays arrays{b.i.data(), b.j.data(), b.k.data(), b.dx.data(), b.dy.data(), b.dz.data(),
-                           b.ai.data(), b.aj.data(), b.sliding_before.data(), p.vx.data(), p.vy.data(),
-                           p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
-                           list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx.data(),
-                           b.fy.data(), b.fz.data(), b.ti_x.data(), b.ti_y.data(), b.ti_z.data(),
-                           b.tj_x.data(), b.tj_y.data(), b.tj_z.data(), b.delta.data(),
-                           b.delta_max.data(), b.xi_x.data(), b.xi_y.data(), b.xi_z.data(),
-                           b.sliding.data(), b.dashpot_n.data(), b.dashpot_t.data(), b.viscous.data(),
-                           b.slip.data(), b.virial.data()};
+    const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(n, law, arrays);
-    scatter_contacts<Friction, Plastic, Budget>(n, b, list, pair_law, out, local);
+    scatter_contacts<Friction, Plastic, Budget>(n, b, list, pair_law, out, state);
     forget_history<Friction, Plastic>(gone, b, list);
     contacts += n;
-    row = end;
+    e = block_end;
   }
-  sums.dissipation += local.dashpot_power * dt + local.slip_dissipation;
-  sums.viscous_virial += local.viscous_virial;
-  sums.virial_trace += local.virial_trace;
+  finish_row<Friction>(state, out);
+  sums.dissipation += state.dashpot_power * dt + state.slip_dissipation;
+  sums.viscous_virial += state.viscous_virial;
+  sums.virial_trace += state.virial_trace;
   sums.contacts += contacts;
 }
 

@@ -21,25 +21,47 @@
 
 namespace mm::sim {
 
-// One thread's per-contact scratch for a block of rows, kept between steps (no allocation in the
-// loop). Sized for kBlockEntries list entries, or for the longest row if that is longer.
+// One thread's per-contact scratch for a block of kEntries list entries, kept between steps (no
+// allocation in the loop). Fixed arrays in one object, not vectors: every access is then one base
+// register plus a constant offset, where ~30 separate pointers spilled to the stack and were
+// reloaded at each contact. 128 entries (28 KB) keep the block in L1 from pass 1 to pass 3.
+// A block is a run of list entries, whatever the rows: a row may start in one block and end in
+// the next (pass 3 carries the row's sums over), so no row is too long for it.
 struct ContactBatch {
-  static constexpr std::size_t kBlockEntries = 512;  // ~120 KB of scratch: stays in L2
-  std::size_t capacity = 0;
+  static constexpr std::size_t kEntries = 128;
   // pass 1 -> 2: the contacts of the block
-  std::vector<std::uint32_t> i, j, k;
-  std::vector<double> dx, dy, dz, ai, aj;    // branch vector x_i - x_j and the two radii
-  std::vector<double> sliding_before;        // the Coulomb state, as 0 or 1
+  alignas(64) std::uint32_t i[kEntries];
+  alignas(64) std::uint32_t j[kEntries];
+  alignas(64) std::uint32_t k[kEntries];
+  alignas(64) double dx[kEntries];  // branch vector x_i - x_j ...
+  alignas(64) double dy[kEntries];
+  alignas(64) double dz[kEntries];
+  alignas(64) double ai[kEntries];  // ... and the two radii
+  alignas(64) double aj[kEntries];
+  alignas(64) double sliding_before[kEntries];  // the Coulomb state, as 0 or 1
   // pass 2 -> 3: what the law gives each contact
-  std::vector<double> fx, fy, fz;            // total force on i
-  std::vector<double> ti_x, ti_y, ti_z;      // torque contributions: l_i n x f_t ...
-  std::vector<double> tj_x, tj_y, tj_z;      // ... and l_j n x f_t (both subtracted)
-  std::vector<double> delta, delta_max, xi_x, xi_y, xi_z, sliding;
-  std::vector<double> dashpot_n, dashpot_t, viscous, slip, virial;
+  alignas(64) double fx[kEntries];  // total force on i
+  alignas(64) double fy[kEntries];
+  alignas(64) double fz[kEntries];
+  alignas(64) double ti_x[kEntries];  // torque contributions: l_i n x f_t ...
+  alignas(64) double ti_y[kEntries];
+  alignas(64) double ti_z[kEntries];
+  alignas(64) double tj_x[kEntries];  // ... and l_j n x f_t (both subtracted)
+  alignas(64) double tj_y[kEntries];
+  alignas(64) double tj_z[kEntries];
+  alignas(64) double delta[kEntries];
+  alignas(64) double delta_max[kEntries];
+  alignas(64) double xi_x[kEntries];
+  alignas(64) double xi_y[kEntries];
+  alignas(64) double xi_z[kEntries];
+  alignas(64) double sliding[kEntries];
+  alignas(64) double dashpot_n[kEntries];
+  alignas(64) double dashpot_t[kEntries];
+  alignas(64) double viscous[kEntries];
+  alignas(64) double slip[kEntries];
+  alignas(64) double virial[kEntries];
   // list entries of the block that are not in contact: their history is forgotten
-  std::vector<std::uint32_t> gone;
-
-  void ensure(std::size_t entries);
+  alignas(64) std::uint32_t gone[kEntries];
 };
 
 // Rows [row_begin, row_end) of the half list, as force_rows<Friction, Plastic, false, Budget>.
