@@ -243,6 +243,22 @@ template <bool Friction, bool Plastic>
   return n;
 }
 
+// Fills the block's contact list up to a multiple of 8 with a harmless contact (particles 0 and
+// entry 0, a unit branch vector) and returns that count. Pass 2 then runs whole vectors only: its
+// scalar and 4-wide remainder loops took a quarter of its time with ~65 contacts per block.
+// Pass 3 reads only the first n.
+inline std::size_t pad_to_lanes(std::size_t n, ContactBatch& b) {
+  const std::size_t padded = (n + 7) & ~std::size_t{7};
+  for (std::size_t q = n; q < padded; ++q) {
+    b.i[q] = b.j[q] = b.k[q] = 0;
+    b.dx[q] = 1.0;
+    b.dy[q] = b.dz[q] = 0.0;
+    b.ai[q] = b.aj[q] = 1.0;
+    b.sliding_before[q] = 0.0;
+  }
+  return padded;
+}
+
 // What pass 3 carries from block to block: the step's sums, in the order the one-pass loop adds
 // them, and the row whose forces are still being summed (a row may go on in the next block).
 struct ScatterState {
@@ -409,7 +425,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                                         : e_end;
     std::size_t gone = 0;
     const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
-    contact_law<Friction, Plastic, Budget>(n, law, arrays);
+    contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     scatter_contacts<Friction, Plastic, Budget>(n, b, list, pair_law, out, state);
     forget_history<Friction, Plastic>(gone, b, list);
     contacts += n;
