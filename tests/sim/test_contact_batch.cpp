@@ -6,6 +6,9 @@
 
 #include <omp.h>
 
+#include <cmath>
+#include <random>
+
 #include "sim/engine/contact_forces.hpp"
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/system.hpp"
@@ -133,4 +136,48 @@ TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
   ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), 2);
   expect_same_evaluation(s, true);
   omp_set_num_threads(saved);
+}
+
+// A row longer than a block (ContactBatch::kEntries): one big sphere, first in the numbering,
+// touched by ~300 small ones. Its row runs through three blocks, and scatter carries its sums
+// from one to the next: still the one-pass result, bit for bit.
+TEST(BatchedLoopLongRow, ARowThroughSeveralBlocksGivesTheOnePassLoopBitForBit) {
+  const std::size_t small = 400;
+  const double L = 40.0, big_radius = 7.0, small_radius = 0.5;
+  Particles p;
+  p.resize(small + 1, true);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> gap(-0.1, 0.1);  // half overlapping, half apart within the skin
+  p.x[0] = p.y[0] = p.z[0] = 0.5 * L;
+  p.radius[0] = big_radius;
+  for (std::size_t i = 1; i <= small; ++i) {
+    double nx = gauss(rng), ny = gauss(rng), nz = gauss(rng);
+    const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+    const double r = big_radius + small_radius + gap(rng);
+    p.x[i] = 0.5 * L + r * nx / norm;
+    p.y[i] = 0.5 * L + r * ny / norm;
+    p.z[i] = 0.5 * L + r * nz / norm;
+    p.radius[i] = small_radius;
+  }
+  for (std::size_t i = 0; i <= small; ++i) {
+    p.vx[i] = 0.01 * gauss(rng);
+    p.vy[i] = 0.01 * gauss(rng);
+    p.vz[i] = 0.01 * gauss(rng);
+    p.wx[i] = 0.01 * gauss(rng);
+  }
+  p.set_solid_spheres(2000.0);
+  ContactParams params;
+  params.mu_s = params.mu_d = 0.5;
+  params.k1_over_k = 0.5;
+  params.kc_over_k = 2.0;
+  System s(std::move(p), L, params, 1e-4, 0.3);  // no spatial sort: the big sphere stays first
+  for (int step = 0; step < 5; ++step) s.step();  // springs and plastic history
+  const NeighborList& list = s.neighbor_list();
+  ASSERT_GT(list.start[1] - list.start[0], 2 * ContactBatch::kEntries);  // the long row
+  std::size_t big_contacts = 0;
+  for (std::uint32_t k = list.start[0]; k < list.start[1]; ++k) big_contacts += list.delta_max[k] > 0.0;
+  EXPECT_GT(big_contacts, ContactBatch::kEntries);  // in contact across more than one block
+  expect_same_evaluation(s, true);
+  expect_same_evaluation(s, false);
 }
