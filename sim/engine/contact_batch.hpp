@@ -1,5 +1,5 @@
 #pragma once
-// The force loop of ordinary steps, in three passes over blocks of rows of the half list:
+// The force loop of ordinary steps, in three passes over blocks of entries of the half list:
 //   1. find:    every list entry's distance; the touching ones are appended to the block's
 //               contact list without a branch (the old loop mispredicted here at every contact
 //               that came or went), the others to a list whose history is cleared;
