@@ -264,14 +264,14 @@ inline std::size_t pad_to_lanes(std::size_t n, ContactBatch& b) {
 struct ScatterState {
   double dashpot_power = 0.0, slip_dissipation = 0.0, viscous_virial = 0.0, virial_trace = 0.0;
   std::size_t row = 0;
-  bool open = false;  // a row's sums are pending
+  bool open = false;  // a row's sums are pending (they are zero when none is)
   double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
 };
 
-// Adds the pending row's sums to its particle. No later row touches that particle (the half list
-// has j > i, rows in order), so adding it late gives the one-pass loop's value.
+// After the last block: adds the pending row's sums to its particle. No later row touches that
+// particle (the half list has j > i, rows in order), so adding it late gives the one-pass value.
 template <bool Friction>
-void finish_row(ScatterState& s, const ForceTarget& out) {
+void finish_row(const ScatterState& s, const ForceTarget& out) {
   if (!s.open) return;
   out.fx[s.row] += s.fxi;
   out.fy[s.row] += s.fyi;
@@ -281,7 +281,6 @@ void finish_row(ScatterState& s, const ForceTarget& out) {
     out.ty[s.row] += s.tyi;
     out.tz[s.row] += s.tzi;
   }
-  s.open = false;
 }
 
 // Pass 3: forces, torques and history of the block's n contacts, serially in list order,
@@ -304,13 +303,8 @@ template <bool Friction, bool Plastic, bool Budget>
   double* __restrict xi_z = list.xi_z.data();
   std::uint8_t* __restrict sliding = list.sliding.data();
   ScatterState s = state;
-  if (!s.open || s.row != b.i[0]) {
-    finish_row<Friction>(s, out);
-    s.row = b.i[0];
-    s.open = true;
-    s.fxi = s.fyi = s.fzi = s.txi = s.tyi = s.tzi = 0.0;
-  }
-  std::size_t current = s.row;
+  // A row carried over from the last block goes on here, or the loop's row change finishes it.
+  std::size_t current = s.open ? s.row : b.i[0];
   double fxi = s.fxi, fyi = s.fyi, fzi = s.fzi, txi = s.txi, tyi = s.tyi, tzi = s.tzi;
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t i = b.i[q];
@@ -365,6 +359,7 @@ template <bool Friction, bool Plastic, bool Budget>
     s.virial_trace += b.virial[q];
   }
   s.row = current;
+  s.open = true;
   s.fxi = fxi;
   s.fyi = fyi;
   s.fzi = fzi;

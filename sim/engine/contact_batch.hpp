@@ -10,8 +10,8 @@
 // (force_rows in contact_forces.cpp): the two give bit-identical forces, history and sums
 // (tests/sim/test_contact_batch.cpp), so how often a run measures never changes its trajectory.
 
+#include <cstddef>
 #include <cstdint>
-#include <vector>
 
 #include "sim/contact/contact_params.hpp"
 #include "sim/engine/force_rows.hpp"
