@@ -216,15 +216,19 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records);
+    if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
   } else {
     const int arrays = Friction ? 6 : 3;
-    // The threads' private arrays are all zero between steps: the reduction clears what it adds.
-    const std::size_t buffer_size = static_cast<std::size_t>(threads) * arrays * n;
+    // Private arrays for all threads but the last, all zero between steps: the reduction clears
+    // what it adds. (The last thread's rows write only its own particles, j > i: it accumulates
+    // straight into the forces.)
+    const std::size_t buffer_size = static_cast<std::size_t>(threads - 1) * arrays * n;
     if (ws.buffer.size() != buffer_size) ws.buffer.assign(buffer_size, 0.0);
     // zeroed here, not by each thread: a thread OpenMP did not start must leave nothing behind
     ws.counts.assign(o.contact_count ? static_cast<std::size_t>(threads) * n : 0, 0u);
     ws.records.resize(threads);
     for (auto& r : ws.records) r.clear();
+    ws.reach.assign(threads, 0);
     const double gb = params.gamma_b(), gbr = params.gamma_br();
     double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                                 Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
@@ -233,36 +237,43 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                                        Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
                                        Friction ? p.wz.data() : nullptr};
     const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
-    std::vector<double*>& parts = ws.parts;  // [a * threads + u]
-    parts.resize(static_cast<std::size_t>(arrays) * threads);
-    for (int a = 0; a < arrays; ++a)
-      for (int u = 0; u < threads; ++u)
-        parts[a * threads + u] = ws.buffer.data() + (static_cast<std::size_t>(u) * arrays + a) * n;
+    const auto part = [&](int u, int a) { return ws.buffer.data() + (static_cast<std::size_t>(u) * arrays + a) * n; };
     std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
     damping_power.assign(threads, 0.0);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      double* base = ws.buffer.data() + static_cast<std::size_t>(t) * arrays * n;
-      std::uint32_t* count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
-      const ForceTarget out{base, base + n, base + 2 * n, Friction ? base + 3 * n : nullptr,
-                            Friction ? base + 4 * n : nullptr, Friction ? base + 5 * n : nullptr, count};
-      std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
-      // Split over the team OpenMP gave (it may be smaller than asked for): the threads that did
-      // not come leave their arrays zero, which the reduction adds harmlessly.
+      // Split over the team OpenMP gave (it may be smaller than asked for).
       const int team = omp_get_num_threads();
+      const bool last = t == team - 1;
       const std::size_t row_begin = list.row_split(t, team), row_end = list.row_split(t + 1, team);
-      rows(row_begin, row_end, out, t, rec);
-#pragma omp barrier
-      // Reduction over threads, in a fixed order (same thread count, same result), starting from
-      // the background damping: no separate pass. Each thread reduces the particles of its own
-      // rows, the ones it also integrates (System::thread_share): the fewer cache lines the other
-      // core has written, the fewer cross the (slow, ~250 ns here) link between the cores.
       const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
       double power = 0.0;
-      for (int a = 0; a < arrays; ++a)
-        power += drag[a] * reduce_thread_parts(targets[a], velocity[a], drag[a], &parts[a * threads], threads,
-                                               begin, end);
+      ForceTarget out{};
+      if (last) {  // its particles start at the drag, as with one thread
+        for (int a = 0; a < arrays; ++a)
+          power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], begin, end);
+        out = ForceTarget{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
+      } else {
+        out = ForceTarget{part(t, 0), part(t, 1), part(t, 2), Friction ? part(t, 3) : nullptr,
+                          Friction ? part(t, 4) : nullptr, Friction ? part(t, 5) : nullptr, nullptr};
+      }
+      if (o.contact_count) out.count = ws.counts.data() + static_cast<std::size_t>(t) * n;
+      std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
+      ws.reach[t] = rows_reach(list.start.data(), list.j.data(), row_begin, row_end);
+      rows(row_begin, row_end, out, t, rec);
+#pragma omp barrier
+      // Each thread reduces the particles of its own rows, the ones it also integrates
+      // (System::thread_share). Thread u writes only particles in [its first row, reach[u]), so
+      // only the threads before this one, and only up to their reach, have anything here: the
+      // other core's lines that cross (slow, ~250 ns each here) are those alone. Fixed order
+      // (drag, then threads in order): the same thread count gives the same result.
+      for (int a = 0; a < arrays; ++a) {
+        if (!last) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], begin, end);
+        for (int u = 0; u < t; ++u)
+          add_and_clear(targets[a], part(u, a), begin, std::min<std::int64_t>(end, ws.reach[u]));
+        if (!last) add_and_clear(targets[a], part(t, a), begin, end);
+      }
       damping_power[t] = power;
       if (o.contact_count)
         for (std::int64_t i = begin; i < end; ++i) {
@@ -270,6 +281,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
           for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
           (*o.contact_count)[i] = c;
         }
+      if (o.forces_done) (*o.forces_done)(begin, end);
     }
     for (double power : damping_power) damping += power * o.dt;
     if (o.records)

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
@@ -59,12 +60,15 @@ struct ForceLoopOptions {
   bool energy_budget = true;
   // Run the one-pass reference loop on ordinary steps too (tests and benchmarks compare the two).
   bool one_pass = false;
+  // Called for each thread's share of the particles as soon as their forces are complete, by
+  // that thread (the integrator's closing half kick): no separate parallel region to start.
+  const std::function<void(std::int64_t begin, std::int64_t end)>* forces_done = nullptr;
 };
 
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.
 struct ForceWorkspace {
-  std::vector<double> buffer;          // threads x (3 or 6) x N force/torque arrays, zero between steps
-  std::vector<double*> parts;          // each component's thread arrays, for the reduction
+  std::vector<double> buffer;          // (threads - 1) x (3 or 6) x N force/torque arrays, zero between steps
+  std::vector<std::uint32_t> reach;    // per thread: its rows write no particle at or beyond this
   std::vector<double> damping_power;   // per thread
   std::vector<std::uint32_t> counts;   // threads x N contact counts
   std::vector<std::vector<ContactRecord>> records;
@@ -72,9 +76,9 @@ struct ForceWorkspace {
 };
 
 // Sets forces (and torques) to the background damping and adds the contact forces. With OpenMP
-// (OMP_NUM_THREADS) rows of the half list are split between threads, each accumulating into its
-// own arrays, reduced in a fixed order: results depend on the thread count only through the
-// order of floating-point sums.
+// (OMP_NUM_THREADS) rows of the half list are split between threads; each but the last
+// accumulates into its own arrays (the last one's rows touch only its own particles), reduced in
+// a fixed order: results depend on the thread count only through the order of floating-point sums.
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace);

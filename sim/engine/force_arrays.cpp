@@ -1,5 +1,7 @@
 #include "sim/engine/force_arrays.hpp"
 
+#include <algorithm>
+
 #include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
@@ -17,8 +19,6 @@ MM_SIMD_CLONES double start_with_drag(double* f, const double* v, double gamma, 
   return v2;
 }
 
-namespace {
-
 MM_SIMD_CLONES void add_and_clear(double* f, double* part, std::int64_t begin, std::int64_t end) {
   double* __restrict out = f;
   double* __restrict in = part;
@@ -29,14 +29,13 @@ MM_SIMD_CLONES void add_and_clear(double* f, double* part, std::int64_t begin, s
   }
 }
 
-}  // namespace
-
-double reduce_thread_parts(double* f, const double* v, double gamma, double* const* parts, int count,
-                           std::int64_t begin, std::int64_t end) {
-  // One sweep per part: this thread's share of one component is a few tens of KB, in cache.
-  const double v2 = start_with_drag(f, v, gamma, begin, end);
-  for (int u = 0; u < count; ++u) add_and_clear(f, parts[u], begin, end);
-  return v2;
+std::uint32_t rows_reach(const std::uint32_t* start, const std::uint32_t* j, std::size_t row_begin,
+                         std::size_t row_end) {
+  std::uint32_t reach = static_cast<std::uint32_t>(row_end);
+  const std::uint32_t* __restrict neighbour = j;
+#pragma omp simd reduction(max : reach)
+  for (std::uint32_t e = start[row_begin]; e < start[row_end]; ++e) reach = std::max(reach, neighbour[e] + 1);
+  return reach;
 }
 
 }  // namespace mm::sim

@@ -64,7 +64,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
   for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
-  evaluate_forces(true, nullptr);
+  evaluate_forces(true, nullptr, false);
   // No time has passed: the first evaluation sets the plastic history of the initial overlaps
   // (virgin loading from zero), which is part of the initial state, not energy dissipated by the
   // run. Counting it put ~1.4 % of a run's dissipation into e_budget_error at step 0.
@@ -130,20 +130,6 @@ void System::check_box_size(double length) const {
         "fraction, {:.4g})", step_, length, smallest_box_, particle_volume_ / (length * length * length)));
 }
 
-void System::kick() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const IntegratorArrays arrays(p_);
-  if (threaded_) {
-#pragma omp parallel
-    {
-      const auto [begin, end] = thread_share(list_, n);
-      half_kick_particles(arrays, dt_, begin, end);
-    }
-  } else {
-    half_kick_particles(arrays, dt_, 0, n);
-  }
-}
-
 std::string System::describe_particle(std::size_t i) const {
   std::string s = fmt::format("particle id {} (index {}): x = ({}, {}, {}), v = ({}, {}, {}), f = ({}, {}, {}), radius {}",
                               p_.id[i], i, p_.x[i], p_.y[i], p_.z[i], p_.vx[i], p_.vy[i], p_.vz[i],
@@ -192,7 +178,7 @@ void System::sort_particles() {
   ++sorts_;
 }
 
-void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) {
+void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
@@ -206,6 +192,13 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
   o.records = records;
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
+  // Step 5, the closing half kick, by each thread on its particles as soon as their forces are
+  // summed (the same particles System::thread_share gives it): one parallel region less a step.
+  const IntegratorArrays arrays(p_);
+  const std::function<void(std::int64_t, std::int64_t)> kick = [&](std::int64_t begin, std::int64_t end) {
+    half_kick_particles(arrays, dt_, begin, end);
+  };
+  if (then_kick) o.forces_done = &kick;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
   dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
@@ -214,8 +207,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records) 
 void System::step(bool measure, std::vector<ContactRecord>* records) {
   threaded_ = force_loop_threads(list_, p_.size()) > 1;
   advance_positions();
-  evaluate_forces(measure, records);
-  kick();
+  evaluate_forces(measure, records, true);
   time_ += dt_;
   ++step_;
 }

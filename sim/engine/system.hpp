@@ -69,10 +69,11 @@ class System {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
-  // deform (1.), half kick (2.) and drift (3.) in one pass; kick() is 5.
+  // deform (1.), half kick (2.) and drift (3.) in one pass.
   void advance_positions();
-  void kick();
-  void evaluate_forces(bool measure, std::vector<ContactRecord>* records);
+  // 4., the forces, and with then_kick 5., the closing half kick, particle by particle as their
+  // forces are complete.
+  void evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick);
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;

@@ -8,18 +8,22 @@
 
 using namespace mm::sim;
 
-TEST(Threads, TwoThreadsGiveTheSerialForcesToRoundOff) {
+// 3 threads as well: the first thread's rows can then reach past the second's particles into the
+// third's, which the reduction must still collect. Velocities too: each thread closes the step
+// with the half kick of its own particles, right after their forces are reduced.
+TEST(Threads, TwoAndThreeThreadsGiveTheSerialForcesAndVelocitiesToRoundOff) {
   ParticleSpec spec;
   spec.count = 2500;  // above the threading threshold
   spec.initial_volume_fraction = 0.6;  // dense enough for the threaded loop
   spec.seed = 11;
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
-  std::vector<double> fx[2];
-  std::vector<std::uint32_t> counts[2];
-  double pressure[2];
+  constexpr int kCounts = 3;
+  std::vector<double> fx[kCounts], vx[kCounts], wz[kCounts];
+  std::vector<std::uint32_t> counts[kCounts];
+  double pressure[kCounts];
   const int saved = omp_get_max_threads();
-  for (int t = 0; t < 2; ++t) {
+  for (int t = 0; t < kCounts; ++t) {
     omp_set_num_threads(t + 1);
     InitialState init = random_packing(spec, true);
     System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
@@ -28,16 +32,26 @@ TEST(Threads, TwoThreadsGiveTheSerialForcesToRoundOff) {
     // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
     fx[t] = s.particles().fx;
+    vx[t] = s.particles().vx;
+    wz[t] = s.particles().wz;
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
   }
   omp_set_num_threads(saved);
-  EXPECT_EQ(counts[0], counts[1]);
-  EXPECT_NEAR(pressure[1] / pressure[0], 1.0, 1e-9);
-  double worst = 0.0, scale = 0.0;
-  for (std::size_t i = 0; i < fx[0].size(); ++i) {
-    worst = std::max(worst, std::abs(fx[0][i] - fx[1][i]));
-    scale = std::max(scale, std::abs(fx[0][i]));
+  const auto worst_relative = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::abs(a[i] - b[i]));
+      scale = std::max(scale, std::abs(a[i]));
+    }
+    return worst / scale;
+  };
+  for (int t = 1; t < kCounts; ++t) {
+    SCOPED_TRACE(t + 1);
+    EXPECT_EQ(counts[0], counts[t]);
+    EXPECT_NEAR(pressure[t] / pressure[0], 1.0, 1e-9);
+    EXPECT_LT(worst_relative(fx[0], fx[t]), 1e-8);
+    EXPECT_LT(worst_relative(vx[0], vx[t]), 1e-8);
+    EXPECT_LT(worst_relative(wz[0], wz[t]), 1e-8);
   }
-  EXPECT_LT(worst, 1e-8 * scale);
 }
