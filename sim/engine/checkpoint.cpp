@@ -165,6 +165,7 @@ class CheckpointAccess {
         valid = l.j[k] > i && l.j[k] < n && (k == l.start[i] || l.j[k] > l.j[k - 1]);
     }
     if (!valid) r.fail("corrupt checkpoint (the neighbour list is not a sorted half list)");
+    l.mark_changed();
   }
 
  private:

@@ -273,6 +273,10 @@ struct ScatterState {
 template <bool Friction>
 void finish_row(const ScatterState& s, const ForceTarget& out) {
   if (!s.open) return;
+  if (out.defers(s.row)) {
+    out.defer<Friction>(s.row, s.fxi, s.fyi, s.fzi, s.txi, s.tyi, s.tzi);
+    return;
+  }
   out.fx[s.row] += s.fxi;
   out.fy[s.row] += s.fyi;
   out.fz[s.row] += s.fzi;
@@ -286,7 +290,8 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
 // Pass 3: forces, torques and history of the block's n contacts, serially in list order,
 // summing exactly as the one-pass loop does. Local __restrict pointers: through the target
 // every force store could alias the block.
-template <bool Friction, bool Plastic, bool Budget>
+// Defers: a thread above the first, which may have to defer contributions (ForceTarget).
+template <bool Friction, bool Plastic, bool Budget, bool Defers>
 [[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& __restrict b, NeighborList& list,
                                         const LudingPairFactory& pair_law, const ForceTarget& out,
                                         ScatterState& state) {
@@ -302,6 +307,8 @@ template <bool Friction, bool Plastic, bool Budget>
   double* __restrict xi_y = list.xi_y.data();
   double* __restrict xi_z = list.xi_z.data();
   std::uint8_t* __restrict sliding = list.sliding.data();
+  const std::uint16_t* __restrict first = out.first;
+  const std::uint16_t thread = out.thread;
   ScatterState s = state;
   // A row carried over from the last block goes on here, or the loop's row change finishes it.
   std::size_t current = s.open ? s.row : b.i[0];
@@ -310,13 +317,17 @@ template <bool Friction, bool Plastic, bool Budget>
     const std::size_t i = b.i[q];
     const std::uint32_t j = b.j[q], k = b.k[q];
     if (i != current) {
-      fx[current] += fxi;
-      fy[current] += fyi;
-      fz[current] += fzi;
-      if constexpr (Friction) {
-        tx[current] += txi;
-        ty[current] += tyi;
-        tz[current] += tzi;
+      if (Defers && out.defers(current)) {
+        out.defer<Friction>(current, fxi, fyi, fzi, txi, tyi, tzi);
+      } else {
+        fx[current] += fxi;
+        fy[current] += fyi;
+        fz[current] += fzi;
+        if constexpr (Friction) {
+          tx[current] += txi;
+          ty[current] += tyi;
+          tz[current] += tzi;
+        }
       }
       fxi = fyi = fzi = txi = tyi = tzi = 0.0;
       current = i;
@@ -345,17 +356,24 @@ template <bool Friction, bool Plastic, bool Budget>
       txi -= b.ti_x[q];
       tyi -= b.ti_y[q];
       tzi -= b.ti_z[q];
-      tx[j] -= b.tj_x[q];
-      ty[j] -= b.tj_y[q];
-      tz[j] -= b.tj_z[q];
     }
     const double f_x = b.fx[q], f_y = b.fy[q], f_z = b.fz[q];
     fxi += f_x;
     fyi += f_y;
     fzi += f_z;
-    fx[j] -= f_x;
-    fy[j] -= f_y;
-    fz[j] -= f_z;
+    if (Defers && first[j] < thread) {  // rare: only a thread's rows at the interface
+      out.defer<Friction>(j, -f_x, -f_y, -f_z, Friction ? -b.tj_x[q] : 0.0, Friction ? -b.tj_y[q] : 0.0,
+                          Friction ? -b.tj_z[q] : 0.0);
+    } else {
+      if constexpr (Friction) {
+        tx[j] -= b.tj_x[q];
+        ty[j] -= b.tj_y[q];
+        tz[j] -= b.tj_z[q];
+      }
+      fx[j] -= f_x;
+      fy[j] -= f_y;
+      fz[j] -= f_z;
+    }
     s.virial_trace += b.virial[q];
   }
   s.row = current;
@@ -421,7 +439,10 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
     std::size_t gone = 0;
     const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
-    scatter_contacts<Friction, Plastic, Budget>(n, b, list, pair_law, out, state);
+    if (out.thread == 0)  // thread 0 (and one thread) never defers
+      scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
+    else
+      scatter_contacts<Friction, Plastic, Budget, true>(n, b, list, pair_law, out, state);
     forget_history<Friction, Plastic>(gone, b, list);
     contacts += n;
     e = block_end;

@@ -106,6 +106,7 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       }
       Vec3 force = f_n * nrm;
       Vec3 f_t = Vec3::Zero();
+      double tjx = 0.0, tjy = 0.0, tjz = 0.0;  // the torque contribution on j (subtracted)
       if constexpr (Friction) {
         const Vec3 wj(wx[j], wy[j], wz[j]);
         const double vi_arm = ai - arm_shift * delta, vj_arm = aj - arm_shift * delta;
@@ -131,16 +132,25 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
         txi -= li * nxf.x();
         tyi -= li * nxf.y();
         tzi -= li * nxf.z();
-        tx[j] -= lj * nxf.x();
-        ty[j] -= lj * nxf.y();
-        tz[j] -= lj * nxf.z();
+        tjx = lj * nxf.x();
+        tjy = lj * nxf.y();
+        tjz = lj * nxf.z();
       }
       fxi += force.x();
       fyi += force.y();
       fzi += force.z();
-      fx[j] -= force.x();
-      fy[j] -= force.y();
-      fz[j] -= force.z();
+      if (out.defers(j)) {
+        out.defer<Friction>(j, -force.x(), -force.y(), -force.z(), -tjx, -tjy, -tjz);
+      } else {
+        if constexpr (Friction) {
+          tx[j] -= tjx;
+          ty[j] -= tjy;
+          tz[j] -= tjz;
+        }
+        fx[j] -= force.x();
+        fy[j] -= force.y();
+        fz[j] -= force.z();
+      }
       ++contacts;
       if (Measure && o.full_virial) {
         const double l[3] = {dx, dy, dz};
@@ -159,6 +169,10 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
                             {fn_vec.x(), fn_vec.y(), fn_vec.z()}, {f_t.x(), f_t.y(), f_t.z()},
                             delta, dmax});
       }
+    }
+    if (out.defers(i)) {
+      out.defer<Friction>(i, fxi, fyi, fzi, txi, tyi, tzi);
+      continue;
     }
     fx[i] += fxi;
     fy[i] += fyi;
@@ -218,17 +232,16 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     rows(0, n, out, 0, o.records);
     if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
   } else {
-    const int arrays = Friction ? 6 : 3;
-    // Private arrays for all threads but the last, all zero between steps: the reduction clears
-    // what it adds. (The last thread's rows write only its own particles, j > i: it accumulates
-    // straight into the forces.)
-    const std::size_t buffer_size = static_cast<std::size_t>(threads - 1) * arrays * n;
-    if (ws.buffer.size() != buffer_size) ws.buffer.assign(buffer_size, 0.0);
+    // Each particle's contributions arrive in list order whatever the thread count
+    // (thread_split.hpp): the forces are those of one thread, bit for bit.
+    ws.split.update(list, threads);
     // zeroed here, not by each thread: a thread OpenMP did not start must leave nothing behind
     ws.counts.assign(o.contact_count ? static_cast<std::size_t>(threads) * n : 0, 0u);
     ws.records.resize(threads);
     for (auto& r : ws.records) r.clear();
-    ws.reach.assign(threads, 0);
+    ws.deferred.resize(threads);
+    for (auto& d : ws.deferred) d.clear();
+    const int arrays = Friction ? 6 : 3;
     const double gb = params.gamma_b(), gbr = params.gamma_br();
     double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                                 Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
@@ -237,51 +250,55 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                                        Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
                                        Friction ? p.wz.data() : nullptr};
     const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
-    const auto part = [&](int u, int a) { return ws.buffer.data() + (static_cast<std::size_t>(u) * arrays + a) * n; };
     std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
     damping_power.assign(threads, 0.0);
+    const ForceTarget direct{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      // Split over the team OpenMP gave (it may be smaller than asked for).
-      const int team = omp_get_num_threads();
-      const bool last = t == team - 1;
-      const std::size_t row_begin = list.row_split(t, team), row_end = list.row_split(t + 1, team);
-      const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
-      double power = 0.0;
-      ForceTarget out{};
-      if (last) {  // its particles start at the drag, as with one thread
-        for (int a = 0; a < arrays; ++a)
-          power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], begin, end);
-        out = ForceTarget{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
-      } else {
-        out = ForceTarget{part(t, 0), part(t, 1), part(t, 2), Friction ? part(t, 3) : nullptr,
-                          Friction ? part(t, 4) : nullptr, Friction ? part(t, 5) : nullptr, nullptr};
-      }
-      if (o.contact_count) out.count = ws.counts.data() + static_cast<std::size_t>(t) * n;
-      std::vector<ContactRecord>* rec = o.records ? &ws.records[t] : nullptr;
-      ws.reach[t] = rows_reach(list.start.data(), list.j.data(), row_begin, row_end);
-      rows(row_begin, row_end, out, t, rec);
-#pragma omp barrier
-      // Each thread reduces the particles of its own rows, the ones it also integrates
-      // (System::thread_share). Thread u writes only particles in [its first row, reach[u]), so
-      // only the threads before this one, and only up to their reach, have anything here: the
-      // other core's lines that cross (slow, ~250 ns each here) are those alone. Fixed order
-      // (drag, then threads in order): the same thread count gives the same result.
-      for (int a = 0; a < arrays; ++a) {
-        if (!last) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], begin, end);
-        for (int u = 0; u < t; ++u)
-          add_and_clear(targets[a], part(u, a), begin, std::min<std::int64_t>(end, ws.reach[u]));
-        if (!last) add_and_clear(targets[a], part(t, a), begin, end);
-      }
-      damping_power[t] = power;
-      if (o.contact_count)
-        for (std::int64_t i = begin; i < end; ++i) {
-          std::uint32_t c = 0;
-          for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
-          (*o.contact_count)[i] = c;
+      if (omp_get_num_threads() != threads) {
+        // OpenMP gave fewer threads than the split was made for: one of them does it all.
+        if (t == 0) {
+          double power = 0.0;
+          for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], 0, n);
+          damping_power[0] = power;
+          ForceTarget out = direct;
+          out.count = o.contact_count ? o.contact_count->data() : nullptr;
+          rows(0, n, out, 0, o.records);
+          if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
         }
-      if (o.forces_done) (*o.forces_done)(begin, end);
+      } else {
+        const std::size_t row_begin = list.row_split(t, threads), row_end = list.row_split(t + 1, threads);
+        // The particles this thread adds to first start at the drag, as with one thread.
+        double power = 0.0;
+        for (const auto& [b, e] : ws.split.first_runs[t])
+          for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
+        damping_power[t] = power;
+        ForceTarget out = direct;
+        out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
+        out.first = ws.split.first.data();
+        out.thread = static_cast<std::uint16_t>(t);
+        out.deferred = &ws.deferred[t];
+        rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr);
+#pragma omp barrier
+        // Deferred contributions, thread after thread: thread u's go to particles of threads
+        // below it, which are done now, and of u itself; the last thread's only to its own.
+        for (int u = 1; u < threads; ++u) {
+          if (t == u) add_deferred<Friction>(ws.deferred[u], out);
+          if (u + 1 < threads) {
+#pragma omp barrier
+          }
+        }
+        // This thread's particles are complete: no higher thread adds to them (j > i).
+        const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
+        if (o.contact_count)
+          for (std::int64_t i = begin; i < end; ++i) {
+            std::uint32_t c = 0;
+            for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
+            (*o.contact_count)[i] = c;
+          }
+        if (o.forces_done) (*o.forces_done)(begin, end);
+      }
     }
     for (double power : damping_power) damping += power * o.dt;
     if (o.records)
@@ -304,11 +321,14 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 
 }  // namespace
 
-int force_loop_threads(const NeighborList& list, std::size_t particles) {
-  if (particles < kThreadedParticles || list.rows() != particles) return 1;
+bool force_loop_threadable(const NeighborList& list, std::size_t particles) {
+  if (particles < kThreadedParticles || list.rows() != particles) return false;
   const double entries = list.start[particles];
-  if (entries < kThreadedEntriesPerParticle * static_cast<double>(particles)) return 1;
-  return std::max(1, omp_get_max_threads());
+  return entries >= kThreadedEntriesPerParticle * static_cast<double>(particles);
+}
+
+int force_loop_threads(const NeighborList& list, std::size_t particles) {
+  return force_loop_threadable(list, particles) ? std::max(1, omp_get_max_threads()) : 1;
 }
 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,

@@ -10,6 +10,7 @@
 
 #include "sim/contact/contact_params.hpp"
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/thread_split.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
 
@@ -49,6 +50,13 @@ inline constexpr double kThreadedEntriesPerParticle = 3.0;
 // OpenMP's, or 1 below the thresholds above. Depends on the state, never on timing, so a run
 // is as reproducible as with a fixed count.
 int force_loop_threads(const NeighborList& list, std::size_t particles);
+// Whether the state is one for threads (the thresholds above), whatever their number.
+bool force_loop_threadable(const NeighborList& list, std::size_t particles);
+
+// The spatial sort packs the particles at the border between this many equal shares of the rows
+// (interface_first), for any thread count: 2, the cores of the machines this was measured on.
+// Other counts give the same results, with more deferred contributions (thread_split.hpp).
+inline constexpr std::size_t kInterfaceParts = 2;
 
 struct ForceLoopOptions {
   double dt = 0.0;
@@ -67,8 +75,8 @@ struct ForceLoopOptions {
 
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.
 struct ForceWorkspace {
-  std::vector<double> buffer;          // (threads - 1) x (3 or 6) x N force/torque arrays, zero between steps
-  std::vector<std::uint32_t> reach;    // per thread: its rows write no particle at or beyond this
+  ThreadSplit split;                   // which thread adds to each particle first
+  std::vector<std::vector<DeferredAdd>> deferred;  // per thread, what it adds after the lower ones
   std::vector<double> damping_power;   // per thread
   std::vector<std::uint32_t> counts;   // threads x N contact counts
   std::vector<std::vector<ContactRecord>> records;
@@ -76,9 +84,10 @@ struct ForceWorkspace {
 };
 
 // Sets forces (and torques) to the background damping and adds the contact forces. With OpenMP
-// (OMP_NUM_THREADS) rows of the half list are split between threads; each but the last
-// accumulates into its own arrays (the last one's rows touch only its own particles), reduced in
-// a fixed order: results depend on the thread count only through the order of floating-point sums.
+// (OMP_NUM_THREADS) rows of the half list are split between threads, and each particle's
+// contributions are added in the order one thread adds them (thread_split.hpp): forces, torques
+// and so the trajectory do not depend on the thread count, bit for bit. The step's sums
+// (ForceSums) are summed per thread, so they do, at round-off.
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace);

@@ -1,6 +1,7 @@
 #include "sim/engine/neighbor_list.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <omp.h>
 
@@ -8,6 +9,12 @@
 #include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
+
+namespace {
+std::atomic<std::uint64_t> last_revision{0};  // shared by all lists: a revision names one list's state
+}  // namespace
+
+void NeighborList::mark_changed() { revision_ = ++last_revision; }
 
 NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t particles,
                                                                  const PeriodicCube& box) const {
@@ -51,6 +58,7 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   }
   length_at_build_ = box.length;
   ++builds_;
+  mark_changed();
   for (auto* v : {&start, &j}) keep_on_huge_pages(*v);
   for (auto* v : {&delta_max, &xi_x, &xi_y, &xi_z}) keep_on_huge_pages(*v);
   keep_on_huge_pages(sliding);
@@ -257,6 +265,7 @@ void NeighborList::transfer_history() {
 void NeighborList::renumber(const std::vector<std::uint32_t>& order) {
   const std::size_t n = order.size();
   if (start.size() != n + 1) return;  // no list yet: nothing to hand on
+  mark_changed();
   std::vector<std::uint32_t> new_of_old(n);
   for (std::size_t i = 0; i < n; ++i) new_of_old[order[i]] = static_cast<std::uint32_t>(i);
   // Entries with history (a contact of the last force evaluation), as (row, column, old entry).

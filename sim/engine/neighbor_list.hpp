@@ -49,6 +49,12 @@ class NeighborList {
   // last): how the force loop splits the rows over threads, and the integrator the particles.
   std::size_t row_split(std::size_t part, std::size_t parts) const;
   std::size_t builds() const { return builds_; }
+  // Changes whenever the entries may have changed (build, renumber, a restore, mark_changed),
+  // and is never the same for two different lists: what the force loop derives from the
+  // entries and the thread split (contact_forces.cpp) is kept until it changes.
+  std::uint64_t revision() const { return revision_; }
+  // For code that edits `start` or `j` by hand.
+  void mark_changed();
   double skin() const { return skin_; }
 
   // CSR rows: neighbours of i are j[start[i] .. start[i+1]), sorted, all > i.
@@ -69,6 +75,7 @@ class NeighborList {
   double skin_ = 0.3;
   bool with_spring_ = true;
   std::size_t builds_ = 0;
+  std::uint64_t revision_ = 0;
   double length_at_build_ = 0.0, max_radius_ = 0.0;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the build, scaled by 1/L
   // previous list, kept for the history transfer

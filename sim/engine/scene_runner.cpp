@@ -237,9 +237,9 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     restore_checkpoint(checkpoint_path, scene, system, checkpoint);
     summary.resumed_from_step = system.step_count();
     if (checkpoint.threads != omp_get_max_threads())
-      std::fprintf(stderr, "warning: %s was written by a run with %d OpenMP threads, this one has %d: "
-                   "with >= 2000 particles the force sums are then added in another order and the "
-                   "continuation differs at round-off level (set OMP_NUM_THREADS=%d for bit-identity)\n",
+      std::fprintf(stderr, "note: %s was written by a run with %d OpenMP threads, this one has %d: "
+                   "the trajectory is the same bit for bit; pressure and energy sums, added per "
+                   "thread, differ at round-off (set OMP_NUM_THREADS=%d for those too)\n",
                    checkpoint_path.c_str(), checkpoint.threads, omp_get_max_threads(), checkpoint.threads);
   }
 

@@ -50,8 +50,27 @@ void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::u
                      const std::vector<std::uint32_t>& list_j, std::size_t parts) {
   const std::size_t n = order.size();
   if (parts < 2 || n < parts || list_start.size() != n + 1) return;
+  // The parts as the next list's row_split will draw them: equal shares of the entries, each
+  // pair an entry of the row of its lower index in the new numbering. (Moving particles within
+  // a part, as below, keeps every part's share.) Equal numbers of particles are not that: rows
+  // are longer at the start, where pairs across the periodic boundary are entries.
+  std::vector<std::uint32_t> position(n);
+  for (std::size_t k = 0; k < n; ++k) position[order[k]] = static_cast<std::uint32_t>(k);
+  std::vector<std::uint32_t> row_length(n, 0);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::uint32_t e = list_start[a]; e < list_start[a + 1]; ++e)
+      ++row_length[std::min(position[a], position[list_j[e]])];
+  std::vector<std::size_t> split(parts + 1, n);  // first position of each part
+  split[0] = 0;
+  const double entries = list_start[n];
+  std::size_t part = 1;
+  double before = 0.0;  // entries of the rows before position k
+  for (std::size_t k = 0; k < n && part < parts; before += row_length[k++])
+    while (part < parts && before >= std::floor(entries * static_cast<double>(part) / static_cast<double>(parts)))
+      split[part++] = k;
   std::vector<std::uint32_t> part_of(n);  // by the numbering before `order`
-  for (std::size_t k = 0; k < n; ++k) part_of[order[k]] = static_cast<std::uint32_t>(k * parts / n);
+  for (std::size_t t = 0; t < parts; ++t)
+    for (std::size_t k = split[t]; k < split[t + 1]; ++k) part_of[order[k]] = static_cast<std::uint32_t>(t);
   std::vector<std::uint8_t> read_across(n, 0);
   for (std::size_t a = 0; a < n; ++a)
     for (std::uint32_t e = list_start[a]; e < list_start[a + 1]; ++e) {
@@ -61,7 +80,7 @@ void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::u
   std::vector<std::uint32_t> sorted;
   sorted.reserve(n);
   for (std::size_t t = 0; t < parts; ++t) {
-    const std::size_t begin = n * t / parts, end = n * (t + 1) / parts;
+    const std::size_t begin = split[t], end = split[t + 1];
     for (std::size_t k = begin; k < end; ++k)
       if (read_across[order[k]]) sorted.push_back(order[k]);
     for (std::size_t k = begin; k < end; ++k)

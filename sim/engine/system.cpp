@@ -166,8 +166,10 @@ void System::check_finite() const {
 
 void System::sort_particles() {
   std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
-  const int threads = force_loop_threads(list_, p_.size());
-  if (threads > 1) interface_first(order, list_.start, list_.j, static_cast<std::size_t>(threads));
+  // Whenever threads could take the state, whatever their number: the numbering, and with it
+  // the order of every sum, is then the same for any thread count (thread_split.hpp).
+  if (force_loop_threadable(list_, p_.size()))
+    interface_first(order, list_.start, list_.j, kInterfaceParts);
   permute_particles(p_, order);
   list_.renumber(order);
   if (counts_.size() == order.size()) {

@@ -136,18 +136,20 @@ TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   }
 }
 
-// Two threads' parts of 8 particles (old numbering 0..7, Morton order 7,6,...,0): the particles
-// of the upper part that a lower-part particle lists as neighbour go first in their part, each
-// group in its Morton order; the lower part is not touched by a pair inside it.
+// Two threads' parts of 8 particles (old numbering 0..7, Morton order 7,6,...,0), drawn as the
+// next list's row_split will: equal shares of the entries. The particles of the upper part that
+// a lower-part particle lists as neighbour go first in their part, each group in its Morton
+// order; the lower part is not touched by a pair inside it.
 TEST(SpatialSort, InterfaceParticlesGoFirstInTheirThreadsPart) {
   std::vector<std::uint32_t> order = {7, 6, 5, 4, 3, 2, 1, 0};  // order[new] = old
-  // Old list (rows in the old numbering, j > i): pairs (0,1) inside the upper part {3,2,1,0},
-  // (2,5) and (0,6) across the parts, (4,7) inside the lower part {7,6,5,4}.
+  // Old list (rows in the old numbering, j > i): pairs (0,1), (0,6), (2,5), (4,7). In the new
+  // numbering (7 - old) they are entries of rows 6, 1, 2 and 0: half of the 4 entries are in
+  // rows 0-1, so the parts are {7, 6} and {5, 4, 3, 2, 1, 0} (equal numbers would be 4 and 4).
+  // Across them: (0,6) and (4,7), whose upper sides are 0 and 4.
   const std::vector<std::uint32_t> start = {0, 2, 2, 3, 3, 4, 4, 4, 4};
   const std::vector<std::uint32_t> j = {1, 6, 5, 7};
   interface_first(order, start, j, 2);
-  // lower part unchanged (it is never the upper side of a pair); upper part: 2 and 0 first.
-  EXPECT_EQ(order, (std::vector<std::uint32_t>{7, 6, 5, 4, 2, 0, 3, 1}));
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{7, 6, 4, 0, 5, 3, 2, 1}));
   // one part, or no list of this size: the order stays as it is
   std::vector<std::uint32_t> same = {7, 6, 5, 4, 3, 2, 1, 0};
   interface_first(same, start, j, 1);

@@ -1,4 +1,4 @@
-// OpenMP: the force loop split over threads gives the serial forces up to round-off.
+// OpenMP: the force loop split over threads gives the serial trajectory bit for bit.
 #include <gtest/gtest.h>
 
 #include <omp.h>
@@ -8,10 +8,10 @@
 
 using namespace mm::sim;
 
-// 3 threads as well: the first thread's rows can then reach past the second's particles into the
-// third's, which the reduction must still collect. Velocities too: each thread closes the step
-// with the half kick of its own particles, right after their forces are reduced.
-TEST(Threads, TwoAndThreeThreadsGiveTheSerialForcesAndVelocitiesToRoundOff) {
+// Each particle's contributions are added in the order one thread adds them, so any thread count
+// gives one thread's trajectory bit for bit (thread_split.hpp). 3 threads as well: the first
+// thread's rows then reach past the second's particles into the third's.
+TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
   ParticleSpec spec;
   spec.count = 2500;  // above the threading threshold
   spec.initial_volume_fraction = 0.6;  // dense enough for the threaded loop
@@ -19,39 +19,40 @@ TEST(Threads, TwoAndThreeThreadsGiveTheSerialForcesAndVelocitiesToRoundOff) {
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
   constexpr int kCounts = 3;
-  std::vector<double> fx[kCounts], vx[kCounts], wz[kCounts];
+  std::vector<double> x[kCounts], vx[kCounts], wz[kCounts], fx[kCounts], tz[kCounts];
   std::vector<std::uint32_t> counts[kCounts];
   double pressure[kCounts];
+  std::int64_t sorts[kCounts];
   const int saved = omp_get_max_threads();
   for (int t = 0; t < kCounts; ++t) {
     omp_set_num_threads(t + 1);
     InitialState init = random_packing(spec, true);
-    System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
+    // sorted every 40 steps: the numbering must not depend on the thread count either
+    System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 40);
     s.set_strain_rate(-1e-3);
-    for (int step = 0; step < 100; ++step) s.step(step == 99);
+    for (int step = 0; step < 150; ++step) s.step(step % 50 == 49);  // measuring steps too
     // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    fx[t] = s.particles().fx;
+    x[t] = s.particles().x;
     vx[t] = s.particles().vx;
     wz[t] = s.particles().wz;
+    fx[t] = s.particles().fx;
+    tz[t] = s.particles().tz;
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
+    sorts[t] = s.spatial_sorts();
   }
   omp_set_num_threads(saved);
-  const auto worst_relative = [](const std::vector<double>& a, const std::vector<double>& b) {
-    double worst = 0.0, scale = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      worst = std::max(worst, std::abs(a[i] - b[i]));
-      scale = std::max(scale, std::abs(a[i]));
-    }
-    return worst / scale;
-  };
+  ASSERT_GT(sorts[0], 1);  // sorted again after the start, with a list to take the interface from
   for (int t = 1; t < kCounts; ++t) {
     SCOPED_TRACE(t + 1);
+    EXPECT_EQ(sorts[0], sorts[t]);
+    EXPECT_EQ(x[0], x[t]);
+    EXPECT_EQ(vx[0], vx[t]);
+    EXPECT_EQ(wz[0], wz[t]);
+    EXPECT_EQ(fx[0], fx[t]);
+    EXPECT_EQ(tz[0], tz[t]);
     EXPECT_EQ(counts[0], counts[t]);
-    EXPECT_NEAR(pressure[t] / pressure[0], 1.0, 1e-9);
-    EXPECT_LT(worst_relative(fx[0], fx[t]), 1e-8);
-    EXPECT_LT(worst_relative(vx[0], vx[t]), 1e-8);
-    EXPECT_LT(worst_relative(wz[0], wz[t]), 1e-8);
+    EXPECT_NEAR(pressure[t] / pressure[0], 1.0, 1e-12);  // summed per thread: round-off
   }
 }

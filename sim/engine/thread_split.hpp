@@ -1,0 +1,47 @@
+#pragma once
+// How the force loop's threads share the particles so that any thread count gives the forces of
+// one thread bit for bit. Thread t takes rows row_split(t) .. row_split(t + 1) of the half list
+// and adds to those particles and to their neighbours (j > i). A particle's contributions must
+// arrive in list order, as one thread makes them: the lowest thread that adds to a particle
+// ("first") starts it at the background drag and adds directly; higher threads defer what they
+// add to it (ForceTarget::defer) and add it afterwards, thread by thread. With the spatial sort's
+// interface_first the deferred part is only the particles at the border between two threads.
+// Internal to contact_forces.cpp.
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "sim/engine/force_rows.hpp"
+#include "sim/engine/neighbor_list.hpp"
+
+namespace mm::sim {
+
+struct ThreadSplit {
+  std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
+  int parts = 0;
+  std::vector<std::uint16_t> first;  // per particle, the lowest thread that adds to it
+  // per thread, the runs [begin, end) of particles it adds to first: it starts them at the drag
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> first_runs;
+
+  // Derives the above for `parts` threads, unless it already holds for this list's entries.
+  void update(const NeighborList& list, int parts);
+};
+
+// Adds deferred contributions, in the order they were made.
+template <bool Friction>
+void add_deferred(const std::vector<DeferredAdd>& deferred, const ForceTarget& out) {
+  for (const DeferredAdd& d : deferred) {
+    out.fx[d.particle] += d.f[0];
+    out.fy[d.particle] += d.f[1];
+    out.fz[d.particle] += d.f[2];
+    if constexpr (Friction) {
+      out.tx[d.particle] += d.f[3];
+      out.ty[d.particle] += d.f[4];
+      out.tz[d.particle] += d.f[5];
+    }
+  }
+}
+
+}  // namespace mm::sim
