@@ -268,7 +268,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
           if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
         }
       } else {
-        const std::size_t row_begin = list.row_split(t, threads), row_end = list.row_split(t + 1, threads);
+        const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
         // The particles this thread adds to first start at the drag, as with one thread.
         double power = 0.0;
         for (const auto& [b, e] : ws.split.first_runs[t])

@@ -50,8 +50,8 @@ class NeighborList {
   std::size_t row_split(std::size_t part, std::size_t parts) const;
   std::size_t builds() const { return builds_; }
   // Changes whenever the entries may have changed (build, renumber, a restore, mark_changed),
-  // and is never the same for two different lists: what the force loop derives from the
-  // entries and the thread split (contact_forces.cpp) is kept until it changes.
+  // to a value no list has had (a copy shares it until one of them changes): what the force
+  // loop derives from the entries and the thread split (thread_split.hpp) is kept until then.
   std::uint64_t revision() const { return revision_; }
   // For code that edits `start` or `j` by hand.
   void mark_changed();

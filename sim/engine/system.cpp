@@ -15,16 +15,19 @@ namespace mm::sim {
 
 namespace {
 
-// This thread's particles: the rows it takes in the force loop, so that it integrates (writes)
-// the particles whose state it reads most and whose forces it reduces. Without a list (not built
-// yet), an equal share.
-std::pair<std::int64_t, std::int64_t> thread_share(const NeighborList& list, std::int64_t n) {
+// This thread's particles: the rows it takes in the force loop (which also closes the step with
+// their half kick), so that it integrates (writes) the particles whose state it reads most.
+// Without a list (not built yet), an equal share.
+std::pair<std::int64_t, std::int64_t> thread_share(const NeighborList& list, const ThreadSplit& split,
+                                                   std::int64_t n) {
   const std::int64_t t = omp_get_thread_num(), threads = omp_get_num_threads();
   if (list.rows() != static_cast<std::size_t>(n)) return {n * t / threads, n * (t + 1) / threads};
-  const auto split = [&](std::int64_t part) {
+  if (split.holds_for(list, static_cast<int>(threads)))
+    return {static_cast<std::int64_t>(split.rows_at[t]), static_cast<std::int64_t>(split.rows_at[t + 1])};
+  const auto equal_split = [&](std::int64_t part) {
     return static_cast<std::int64_t>(list.row_split(static_cast<std::size_t>(part), static_cast<std::size_t>(threads)));
   };
-  return {split(t), split(t + 1)};
+  return {equal_split(t), equal_split(t + 1)};
 }
 
 }  // namespace
@@ -113,7 +116,7 @@ void System::advance_positions() {
   if (threaded_) {
 #pragma omp parallel reduction(|| : moved_far)
     {
-      const auto [begin, end] = thread_share(list_, n);
+      const auto [begin, end] = thread_share(list_, workspace_.split, n);
       if (drift_particles(arrays, drift, against, begin, end)) moved_far = true;
     }
   } else if (drift_particles(arrays, drift, against, 0, n)) {

@@ -1,12 +1,13 @@
 #pragma once
 // How the force loop's threads share the particles so that any thread count gives the forces of
-// one thread bit for bit. Thread t takes rows row_split(t) .. row_split(t + 1) of the half list
-// and adds to those particles and to their neighbours (j > i). A particle's contributions must
+// one thread bit for bit. Thread t takes rows rows_at[t] .. rows_at[t + 1] of the half list and
+// adds to those particles and to their neighbours (j > i). A particle's contributions must
 // arrive in list order, as one thread makes them: the lowest thread that adds to a particle
 // ("first") starts it at the background drag and adds directly; higher threads defer what they
 // add to it (ForceTarget::defer) and add it afterwards, thread by thread. With the spatial sort's
 // interface_first the deferred part is only the particles at the border between two threads.
-// Internal to contact_forces.cpp.
+// The forces do not depend on where the rows are cut (`share`; equal shares of the entries by
+// default). Internal to contact_forces.cpp.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,12 +22,18 @@ namespace mm::sim {
 struct ThreadSplit {
   std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
   int parts = 0;
+  std::vector<double> share;  // of the list's entries, per thread (sum 1); kept if it has `parts` values
+  std::vector<std::size_t> rows_at;  // thread t takes rows [rows_at[t], rows_at[t + 1])
   std::vector<std::uint16_t> first;  // per particle, the lowest thread that adds to it
   // per thread, the runs [begin, end) of particles it adds to first: it starts them at the drag
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> first_runs;
 
   // Derives the above for `parts` threads, unless it already holds for this list's entries.
   void update(const NeighborList& list, int parts);
+  // Whether rows_at is the cut for this list and thread count.
+  bool holds_for(const NeighborList& list, int threads) const {
+    return revision == list.revision() && parts == threads && rows_at.size() == static_cast<std::size_t>(threads) + 1;
+  }
 };
 
 // Adds deferred contributions, in the order they were made.

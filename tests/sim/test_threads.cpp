@@ -3,6 +3,7 @@
 
 #include <omp.h>
 
+#include "sim/engine/contact_forces.hpp"
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/system.hpp"
 
@@ -55,4 +56,47 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     EXPECT_EQ(counts[0], counts[t]);
     EXPECT_NEAR(pressure[t] / pressure[0], 1.0, 1e-12);  // summed per thread: round-off
   }
+}
+
+// Where the threads' rows are cut (ThreadSplit::share) must not change the forces: a lopsided
+// cut, for 2 and 3 threads, gives one thread's forces, torques and contact history bit for bit.
+TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
+  ParticleSpec spec;
+  spec.count = 3000;
+  spec.initial_volume_fraction = 0.6;
+  spec.seed = 5;
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  InitialState init = random_packing(spec, true);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 50);
+  s.set_strain_rate(-1e-3);
+  for (int step = 0; step < 120; ++step) s.step();
+  const auto evaluate = [&](int threads, const std::vector<double>& share) {
+    omp_set_num_threads(threads);
+    Particles p = s.particles();
+    NeighborList list = s.neighbor_list();
+    EXPECT_EQ(force_loop_threads(list, p.size()), threads);  // dense enough, or this tests nothing
+    ForceLoopOptions o;
+    o.dt = s.dt();
+    ForceWorkspace ws;
+    ws.split.share = share;  // kept by update(): the cut this test asks for
+    compute_forces(p, list, s.box(), s.params(), o, ws);
+    return std::make_pair(p, list);
+  };
+  const auto [p1, list1] = evaluate(1, {1.0});
+  for (const std::vector<double>& share :
+       {std::vector<double>{0.2, 0.8}, std::vector<double>{0.8, 0.2}, std::vector<double>{0.5, 0.15, 0.35}}) {
+    SCOPED_TRACE(share.size());
+    SCOPED_TRACE(share[0]);
+    const auto [p, list] = evaluate(static_cast<int>(share.size()), share);
+    EXPECT_EQ(p.fx, p1.fx);
+    EXPECT_EQ(p.fz, p1.fz);
+    EXPECT_EQ(p.tx, p1.tx);
+    EXPECT_EQ(p.tz, p1.tz);
+    EXPECT_EQ(list.delta_max, list1.delta_max);
+    EXPECT_EQ(list.xi_y, list1.xi_y);
+  }
+  omp_set_num_threads(saved);
 }
