@@ -27,13 +27,15 @@ NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t par
   return {x_ref_.data(), y_ref_.data(), z_ref_.data(), L, 0.5 * L, allowed * allowed, anyway};
 }
 
-std::size_t NeighborList::row_split(std::size_t part, std::size_t parts) const {
-  const std::size_t n = rows();
-  if (part == 0) return 0;
-  if (part >= parts) return n;
-  const std::uint32_t target = static_cast<std::uint32_t>(
-      static_cast<double>(start[n]) * static_cast<double>(part) / static_cast<double>(parts));
+std::size_t first_row_at_share(const std::vector<std::uint32_t>& start, double fraction) {
+  const auto target = static_cast<std::uint32_t>(static_cast<double>(start.back()) * fraction);
   return static_cast<std::size_t>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
+}
+
+std::size_t NeighborList::row_split(std::size_t part, std::size_t parts) const {
+  if (part == 0) return 0;
+  if (part >= parts) return rows();
+  return first_row_at_share(start, static_cast<double>(part) / static_cast<double>(parts));
 }
 
 void NeighborList::build(const Particles& p, const PeriodicCube& box) {

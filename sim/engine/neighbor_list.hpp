@@ -20,6 +20,11 @@ namespace mm::sim {
 // integrator alike; the force loop has one more threshold, contact_forces.hpp).
 inline constexpr std::size_t kThreadedParticles = 2000;
 
+// Where rows of a CSR list (`start`: rows + 1 row starts) are cut for a share of its entries:
+// the first row whose entries before it reach `fraction` of all (the row count if none). The
+// force loop's threads, the integrator's and the spatial sort's parts all cut here.
+std::size_t first_row_at_share(const std::vector<std::uint32_t>& start, double fraction);
+
 class NeighborList {
  public:
   // skin: extra distance beyond contact; with_spring: keep tangential springs in the history.

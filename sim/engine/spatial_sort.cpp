@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "sim/engine/neighbor_list.hpp"
+
 namespace mm::sim {
 
 namespace {
@@ -56,18 +58,15 @@ void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::u
   // are longer at the start, where pairs across the periodic boundary are entries.
   std::vector<std::uint32_t> position(n);
   for (std::size_t k = 0; k < n; ++k) position[order[k]] = static_cast<std::uint32_t>(k);
-  std::vector<std::uint32_t> row_length(n, 0);
+  std::vector<std::uint32_t> new_start(n + 1, 0);  // row starts of the list in the new numbering
   for (std::size_t a = 0; a < n; ++a)
     for (std::uint32_t e = list_start[a]; e < list_start[a + 1]; ++e)
-      ++row_length[std::min(position[a], position[list_j[e]])];
+      ++new_start[std::min(position[a], position[list_j[e]]) + 1];
+  for (std::size_t k = 0; k < n; ++k) new_start[k + 1] += new_start[k];
   std::vector<std::size_t> split(parts + 1, n);  // first position of each part
   split[0] = 0;
-  const double entries = list_start[n];
-  std::size_t part = 1;
-  double before = 0.0;  // entries of the rows before position k
-  for (std::size_t k = 0; k < n && part < parts; before += row_length[k++])
-    while (part < parts && before >= std::floor(entries * static_cast<double>(part) / static_cast<double>(parts)))
-      split[part++] = k;
+  for (std::size_t part = 1; part < parts; ++part)
+    split[part] = first_row_at_share(new_start, static_cast<double>(part) / static_cast<double>(parts));
   std::vector<std::uint32_t> part_of(n);  // by the numbering before `order`
   for (std::size_t t = 0; t < parts; ++t)
     for (std::size_t k = split[t]; k < split[t + 1]; ++k) part_of[order[k]] = static_cast<std::uint32_t>(t);

@@ -12,18 +12,13 @@ void ThreadSplit::update(const NeighborList& list, int threads) {
     rows_at.clear();
   }
   if (holds_for(list, threads) && first.size() == n) return;
-  // The cuts, as NeighborList::row_split draws them for equal shares: the first row whose
-  // entries before it reach the share.
+  // The cuts, as NeighborList::row_split draws them for equal shares.
   rows_at.assign(threads + 1, n);
   rows_at[0] = 0;
-  const double entries = list.start[n];
   double cumulative = 0.0;
   for (int t = 1; t < threads; ++t) {
     cumulative += share[t - 1];
-    const auto target = static_cast<std::uint32_t>(entries * cumulative);
-    rows_at[t] = static_cast<std::size_t>(std::lower_bound(list.start.begin(), list.start.end() - 1, target) -
-                                          list.start.begin());
-    rows_at[t] = std::max(rows_at[t], rows_at[t - 1]);
+    rows_at[t] = std::max(first_row_at_share(list.start, cumulative), rows_at[t - 1]);
   }
   constexpr std::uint16_t none = std::numeric_limits<std::uint16_t>::max();
   first.assign(n, none);
