@@ -225,12 +225,16 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     else
       force_rows<Friction, Plastic, Measure, Budget>(begin, end, p, list, box, params, o, out, sums[t], records);
   };
-  if (threads == 1) {
+  // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
+  auto on_one_thread = [&]() {
     damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records);
     if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
+  };
+  if (threads == 1) {
+    on_one_thread();
   } else {
     // Each particle's contributions arrive in list order whatever the thread count
     // (thread_split.hpp): the forces are those of one thread, bit for bit.
@@ -257,16 +261,9 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     {
       const int t = omp_get_thread_num();
       if (omp_get_num_threads() != threads) {
-        // OpenMP gave fewer threads than the split was made for: one of them does it all.
-        if (t == 0) {
-          double power = 0.0;
-          for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], 0, n);
-          damping_power[0] = power;
-          ForceTarget out = direct;
-          out.count = o.contact_count ? o.contact_count->data() : nullptr;
-          rows(0, n, out, 0, o.records);
-          if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
-        }
+        // OpenMP gave fewer threads than the split was made for: one of them does it all
+        // (its damping_power stays zero: `damping` has the energy).
+        if (t == 0) on_one_thread();
       } else {
         const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
         // The particles this thread adds to first start at the drag, as with one thread.
