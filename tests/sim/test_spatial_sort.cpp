@@ -55,9 +55,10 @@ TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
   const Particles& p = init.particles;
   for (std::size_t k = 1; k < order.size(); ++k) {
     const std::size_t a = order[k - 1], b = order[k];
+    const Point &pa = p.point[a], &pb = p.point[b];
     double d2 = 0.0;
-    for (const auto* c : {&p.x, &p.y, &p.z}) {
-      const double d = minimum_image((*c)[a] - (*c)[b], L, 0.5 * L);
+    for (const double difference : {pa.x - pb.x, pa.y - pb.y, pa.z - pb.z}) {
+      const double d = minimum_image(difference, L, 0.5 * L);
       d2 += d * d;
     }
     gap += std::sqrt(d2) / static_cast<double>(order.size() - 1);
@@ -75,8 +76,8 @@ TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
     const std::size_t from = order[i];
     EXPECT_EQ(p.id[i], init.particles.id[from]);
     EXPECT_EQ(p.home[i], from);
-    EXPECT_EQ(p.x[i], init.particles.x[from]);
-    EXPECT_EQ(p.radius[i], init.particles.radius[from]);
+    EXPECT_EQ(p.point[i].x, init.particles.point[from].x);
+    EXPECT_EQ(p.point[i].radius, init.particles.point[from].radius);
     EXPECT_EQ(p.inv_inertia[i], init.particles.inv_inertia[from]);
   }
 }
@@ -107,9 +108,9 @@ TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
   const Particles &a = final_state[0], &b = final_state[1];
   for (std::size_t i = 0; i < a.size(); ++i) {
     const std::size_t k = at.at(a.id[i]);
-    worst = std::max({worst, std::abs(a.x[i] - b.x[k]), std::abs(a.y[i] - b.y[k]), std::abs(a.z[i] - b.z[k])});
-    worst_w = std::max(worst_w, std::abs(a.wx[i] - b.wx[k]) + std::abs(a.wy[i] - b.wy[k]) + std::abs(a.wz[i] - b.wz[k]));
-    w_scale = std::max(w_scale, std::abs(a.wx[i]) + std::abs(a.wy[i]) + std::abs(a.wz[i]));
+    worst = std::max({worst, std::abs(a.point[i].x - b.point[k].x), std::abs(a.point[i].y - b.point[k].y), std::abs(a.point[i].z - b.point[k].z)});
+    worst_w = std::max(worst_w, std::abs(a.motion[i].wx - b.motion[k].wx) + std::abs(a.motion[i].wy - b.motion[k].wy) + std::abs(a.motion[i].wz - b.motion[k].wz));
+    w_scale = std::max(w_scale, std::abs(a.motion[i].wx) + std::abs(a.motion[i].wy) + std::abs(a.motion[i].wz));
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(worst_w, 1e-6 * w_scale);
@@ -118,7 +119,7 @@ TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
 TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   InitialState init = packing(600, 4);
   const std::vector<std::int64_t> ids = init.particles.id;
-  const std::vector<double> radii = init.particles.radius;
+  const std::vector<double> radii = init.particles.column_values("radius");
   System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, 1);
   for (int step = 0; step < 50; ++step) s.step();
   ASSERT_GT(s.spatial_sorts(), 0);
@@ -131,8 +132,8 @@ TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   const auto at = index_of_ids(s.particles());
   for (std::size_t r = 0; r < ids.size(); ++r) {
     const std::size_t i = at.at(ids[r]);
-    EXPECT_EQ(snap.particles.position[r].x(), s.particles().x[i]);
-    EXPECT_EQ(snap.particles.velocity[r].z(), s.particles().vz[i]);
+    EXPECT_EQ(snap.particles.position[r].x(), s.particles().point[i].x);
+    EXPECT_EQ(snap.particles.velocity[r].z(), s.particles().motion[i].vz);
   }
 }
 
