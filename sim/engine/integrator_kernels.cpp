@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "sim/engine/simd_clones.hpp"
 
@@ -66,7 +67,9 @@ MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t 
 
 // The half kick, the deformation and the drift in one sweep. Returns bit 0: some particle moved
 // too far; bit 1: some particle needs the far-jump fix-up (it is left out of bit 0: the fix-up
-// pass checks it with its final position).
+// pass checks it with its final position). No per-particle decision in the loop: its lanes only
+// accumulate "outside the box" and "perhaps too far" (no horizontal sums); the exact test of the
+// list, d^2 <= allowed^2, runs afterwards, and only if some particle came near the limit.
 template <bool Rotation, bool Check>
 MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftStep& st,
                                        const NeighborList::DisplacementCheck& check, std::int64_t begin,
@@ -84,7 +87,10 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
   const Lanes scale{st.scale, st.scale, st.scale, 1.0}, dt{st.dt, st.dt, st.dt, 0.0};
   const Lanes L = broadcast(st.L), zero = broadcast(0.0);
   const Lanes ref_L = broadcast(check.L), ref_half = broadcast(check.half);
-  unsigned far = 0, fix = 0;
+  // |d| <= this on all three axes implies d^2 <= allowed^2 even after rounding (margin 1e-9)
+  const double per_axis = std::sqrt(check.allowed2 / 3.0) * (1.0 - 1e-9);
+  const Lanes near_axis{per_axis, per_axis, per_axis, std::numeric_limits<double>::infinity()};
+  LaneMask outside{0, 0, 0, 0}, perhaps_far{0, 0, 0, 0};
   for (std::int64_t i = begin; i < end; ++i) {
     double* v = motion + kRecordStride * i;
     const double* f = load + kRecordStride * i;
@@ -94,17 +100,24 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
     double* x = point + kPointStride * i;
     const Lanes moved = wrap_once(load_lanes(x) * scale + vel * dt, L);
     store_lanes(x, moved);
-    const LaneMask in = (moved >= zero) & (moved < L);  // false for NaN
-    const bool inside = (in[0] & in[1] & in[2]) != 0;
-    fix |= inside ? 0u : 2u;
+    outside |= ~((moved >= zero) & (moved < L));  // also NaN; the radius lane is inside
     if constexpr (Check) {
       const Lanes ref{x_ref[i], y_ref[i], z_ref[i], 0.0};
       const Lanes d = minimum_image(moved - ref * ref_L, ref_L, ref_half);
-      const bool near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= check.allowed2;  // false for NaN
-      far |= (inside & !near) ? 1u : 0u;
+      perhaps_far |= ~((d <= near_axis) & (d >= -near_axis));  // also NaN
     }
   }
-  return far | fix;
+  unsigned flags = (outside[0] | outside[1] | outside[2]) != 0 ? 2u : 0u;
+  if (Check && (perhaps_far[0] | perhaps_far[1] | perhaps_far[2]) != 0)
+    for (std::int64_t i = begin; i < end; ++i) {  // the exact test, as the list defines it
+      const double* x = point + kPointStride * i;
+      const bool inside = in_box(x[0], st.L) & in_box(x[1], st.L) & in_box(x[2], st.L);
+      if (inside && check.too_far(static_cast<std::size_t>(i), x[0], x[1], x[2])) {
+        flags |= 1u;
+        break;
+      }
+    }
+  return flags;
 }
 
 }  // namespace
