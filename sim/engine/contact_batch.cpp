@@ -9,6 +9,13 @@ namespace mm::sim {
 
 namespace {
 
+// Large systems: pass 1 prefetches the records of neighbours (their point 16 entries ahead, their
+// Motion and Load for passes 2 and 3), which come from memory, not from cache. Measured (N scan,
+// docs/performance.md): 1.3-1.45 x faster at N = 5e4 to 1e6, no gain at 2e4, and at 5e3 the ~5 %
+// more instructions cost more than the misses they hide.
+constexpr std::size_t kPrefetchParticles = 20000;
+constexpr std::uint32_t kPrefetchAhead = 16;
+
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
 struct LawConstants {
   double gamma_n, k1, k2hat, kc, star_per_a12, k2hat_minus_k1, k1_plus_kc, adhesive_linear;
@@ -190,12 +197,15 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 
 // Pass 1 over list entries [e, e_end), which start in row `row` (start[row] <= e): the touching
 // entries go to the block's contact list, the others to its `gone` list. Returns the number of
-// contacts; `row` is left at the row of the last entry.
-template <bool Friction, bool Plastic>
+// contacts; `row` is left at the row of the last entry. Prefetch: the list has kPrefetchAhead
+// entries after e_end.
+template <bool Friction, bool Plastic, bool Prefetch>
 [[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
                                             const Particles& p, const NeighborList& list, double L,
                                             double half, ContactBatch& __restrict b, std::size_t& gone) {
   const double* __restrict P = p.point_data();  // x, y, z, radius of particle j at kPointStride * j
+  const double* M = p.motion_data();
+  const double* F = p.load_data();
   const std::uint32_t* __restrict start = list.start.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
@@ -208,6 +218,11 @@ template <bool Friction, bool Plastic>
     for (std::uint32_t k = e; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
       const double* pj = P + kPointStride * j;
+      if constexpr (Prefetch) {
+        __builtin_prefetch(P + kPointStride * neighbour[k + kPrefetchAhead]);
+        __builtin_prefetch(M + kRecordStride * j);
+        __builtin_prefetch(F + kRecordStride * j, 1);  // for writing
+      }
       const double dx = minimum_image(xi - pj[0], L, half);
       const double dy = minimum_image(yi - pj[1], L, half);
       const double dz = minimum_image(zi - pj[2], L, half);
@@ -423,6 +438,8 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
                          b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
+  const bool prefetch = p.size() >= kPrefetchParticles;
+  const std::size_t entries = list.j.size();
   std::size_t contacts = 0, row = row_begin;
   const std::uint32_t e_end = list.start[row_end];
   for (std::uint32_t e = list.start[row_begin]; e < e_end;) {
@@ -430,7 +447,10 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                                         ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
                                         : e_end;
     std::size_t gone = 0;
-    const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
+    const std::size_t n =
+        prefetch && block_end + kPrefetchAhead <= entries
+            ? find_contacts<Friction, Plastic, true>(row, e, block_end, p, list, L, half, b, gone)
+            : find_contacts<Friction, Plastic, false>(row, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
