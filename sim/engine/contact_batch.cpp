@@ -9,12 +9,7 @@ namespace mm::sim {
 
 namespace {
 
-// Large systems: pass 1 prefetches the records of neighbours (their point 16 entries ahead, their
-// Motion and Load for passes 2 and 3), which come from memory, not from cache. Measured (N scan,
-// docs/performance.md): 1.3-1.45 x faster at N = 5e4 to 1e6, no gain at 2e4, and at 5e3 the ~5 %
-// more instructions cost more than the misses they hide.
-constexpr std::size_t kPrefetchParticles = 20000;
-constexpr std::uint32_t kPrefetchAhead = 16;
+constexpr std::uint32_t kPrefetchAhead = 16;  // entries: about 5 rows
 
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
 struct LawConstants {
