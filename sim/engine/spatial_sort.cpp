@@ -90,12 +90,10 @@ void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::u
 }
 
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order) {
-  std::vector<Point> point_scratch;
-  permute_array(p.point, order, point_scratch);
-  std::vector<Motion> motion_scratch;
-  permute_array(p.motion, order, motion_scratch);
-  std::vector<Load> load_scratch;
-  permute_array(p.load, order, load_scratch);
+  std::vector<bool> moved;
+  permute_in_place(p.point, order, moved);
+  permute_in_place(p.motion, order, moved);
+  permute_in_place(p.load, order, moved);
   std::vector<double> scratch;
   for (auto* v : {&p.mass, &p.inv_mass, &p.inv_inertia}) permute_array(*v, order, scratch);
   std::vector<std::int64_t> id_scratch;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <unordered_map>
 
 #include "sim/engine/initial_packing.hpp"
@@ -79,6 +80,26 @@ TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
     EXPECT_EQ(p.point[i].x, init.particles.point[from].x);
     EXPECT_EQ(p.point[i].radius, init.particles.point[from].radius);
     EXPECT_EQ(p.inv_inertia[i], init.particles.inv_inertia[from]);
+  }
+}
+
+// The records are permuted in place, cycle by cycle: the same result as through a copy, for
+// permutations with fixed points, long cycles and swaps.
+TEST(SpatialSort, InPlacePermutationEqualsTheCopy) {
+  std::mt19937 rng(11);
+  for (std::size_t n : {1u, 2u, 7u, 1000u}) {
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::shuffle(order.begin(), order.end(), rng);
+    if (n > 4) std::swap(order[0], order[1]);
+    std::vector<double> values(n), scratch;
+    for (std::size_t i = 0; i < n; ++i) values[i] = 0.5 * static_cast<double>(i) + 1.0;
+    std::vector<double> by_copy = values, in_place = values;
+    permute_array(by_copy, order, scratch);
+    std::vector<bool> moved;
+    permute_in_place(in_place, order, moved);
+    EXPECT_EQ(in_place, by_copy) << n;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(in_place[i], values[order[i]]);
   }
 }
 
