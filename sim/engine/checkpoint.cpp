@@ -80,7 +80,7 @@ class CheckpointAccess {
     w.put("particles.home", p.home);
     w.put("system.last_sort_step", s.last_sort_step_);
     w.put("system.sorts", s.sorts_);
-    for (const auto& column : Particles::columns(p)) w.put("particles." + column.name, p.column_values(column.name));
+    for (const auto& [name, v] : Particles::double_arrays(p)) w.put("particles." + name, *v);
     const NeighborList& l = s.list_;
     w.put("list.skin", l.skin_);
     w.put("list.with_spring", static_cast<std::uint8_t>(l.with_spring_));
@@ -106,6 +106,7 @@ class CheckpointAccess {
     if (r.scalar<double>("system.dt") != s.dt_)
       r.fail(fmt::format("checkpoint has dt = {}, the scene {}", r.scalar<double>("system.dt"), s.dt_));
     const bool rotation = scene.contact.frictional();
+    const std::size_t nr = rotation ? n : 0;
     Particles& p = s.p_;
     p.id = r.array<std::int64_t>("particles.id", n);
     // Checkpoints from before the spatial sorting hold the input order.
@@ -121,11 +122,8 @@ class CheckpointAccess {
     } else {
       p.set_input_order();
     }
-    if (p.has_rotation() != rotation) p.set_rotation(rotation);
-    for (const auto& column : Particles::columns(p)) {
-      const std::vector<double> values = r.array<double>("particles." + column.name, column.count);
-      for (std::size_t i = 0; i < column.count; ++i) column[i] = values[i];
-    }
+    for (const auto& [name, v] : Particles::double_arrays(p))
+      *v = r.array<double>("particles." + name, is_rotation_array(name) ? nr : n);
     s.box_.length = r.scalar<double>("system.box_length");
     s.step_ = r.scalar<std::int64_t>("system.step");
     s.time_ = r.scalar<double>("system.time");
@@ -168,6 +166,11 @@ class CheckpointAccess {
     }
     if (!valid) r.fail("corrupt checkpoint (the neighbour list is not a sorted half list)");
     l.mark_changed();
+  }
+
+ private:
+  static bool is_rotation_array(const std::string& name) {
+    return name[0] == 'w' || name[0] == 't' || name == "inv_inertia";
   }
 };
 

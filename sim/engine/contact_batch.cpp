@@ -9,8 +9,6 @@ namespace mm::sim {
 
 namespace {
 
-constexpr std::uint32_t kPrefetchAhead = 16;  // entries: about 5 rows
-
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
 struct LawConstants {
   double gamma_n, k1, k2hat, kc, star_per_a12, k2hat_minus_k1, k1_plus_kc, adhesive_linear;
@@ -25,7 +23,7 @@ struct LawConstants {
 struct LawArrays {
   const std::uint32_t *i, *j, *k;
   const double *dx, *dy, *dz, *ai, *aj, *sliding_before;
-  const double* motion;  // the Motion records as doubles (kRecordStride)
+  const double *vx, *vy, *vz, *wx, *wy, *wz;
   const double *delta_max_before, *xi_x_before, *xi_y_before, *xi_z_before;
   double *fx, *fy, *fz, *ti_x, *ti_y, *ti_z, *tj_x, *tj_y, *tj_z, *delta, *delta_max, *xi_x, *xi_y, *xi_z, *sliding;
   double *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
@@ -46,7 +44,12 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   const double* __restrict AI = a.ai;
   const double* __restrict AJ = a.aj;
   const double* __restrict SL0 = a.sliding_before;
-  const double* __restrict M = a.motion;
+  const double* __restrict vx = a.vx;
+  const double* __restrict vy = a.vy;
+  const double* __restrict vz = a.vz;
+  const double* __restrict wx = a.wx;
+  const double* __restrict wy = a.wy;
+  const double* __restrict wz = a.wz;
   const double* __restrict DM0 = a.delta_max_before;
   const double* __restrict XI0x = a.xi_x_before;
   const double* __restrict XI0y = a.xi_y_before;
@@ -74,7 +77,7 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
-    const std::size_t i = kRecordStride * I[q], j = kRecordStride * J[q];  // into the Motion records
+    const std::uint32_t i = I[q], j = J[q];
     const double dx = DX[q], dy = DY[q], dz = DZ[q];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv_r = 1.0 / r;
@@ -82,7 +85,7 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
     const double ai = AI[q], aj = AJ[q];
     const double rsum = ai + aj;
     const double delta = rsum - r;
-    const double dvx = M[i] - M[j], dvy = M[i + 1] - M[j + 1], dvz = M[i + 2] - M[j + 2];
+    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
     const double vn = dvx * nx + dvy * ny + dvz * nz;
 
     double f_hys;
@@ -117,10 +120,9 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
     double fx = f_n * nx, fy = f_n * ny, fz = f_n * nz;
     if constexpr (Friction) {
       const double vi_arm = ai - c.arm_shift * delta, vj_arm = aj - c.arm_shift * delta;
-      const std::size_t w = kRotationLane;
-      const double ax = vi_arm * M[i + w] + vj_arm * M[j + w];
-      const double ay = vi_arm * M[i + w + 1] + vj_arm * M[j + w + 1];
-      const double az = vi_arm * M[i + w + 2] + vj_arm * M[j + w + 2];
+      const double ax = vi_arm * wx[i] + vj_arm * wx[j];
+      const double ay = vi_arm * wy[i] + vj_arm * wy[j];
+      const double az = vi_arm * wz[i] + vj_arm * wz[j];
       const double rx = dvx - (ay * nz - az * ny);
       const double ry = dvy - (az * nx - ax * nz);
       const double rz = dvz - (ax * ny - ay * nx);
@@ -192,15 +194,15 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 
 // Pass 1 over list entries [e, e_end), which start in row `row` (start[row] <= e): the touching
 // entries go to the block's contact list, the others to its `gone` list. Returns the number of
-// contacts; `row` is left at the row of the last entry. Prefetch: the list has kPrefetchAhead
-// entries after e_end.
-template <bool Friction, bool Plastic, bool Prefetch>
+// contacts; `row` is left at the row of the last entry.
+template <bool Friction, bool Plastic>
 [[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
                                             const Particles& p, const NeighborList& list, double L,
                                             double half, ContactBatch& __restrict b, std::size_t& gone) {
-  const double* __restrict P = p.point_data();  // x, y, z, radius of particle j at kPointStride * j
-  const double* M = p.motion_data();
-  const double* F = p.load_data();
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
   const std::uint32_t* __restrict start = list.start.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
@@ -208,21 +210,14 @@ template <bool Friction, bool Plastic, bool Prefetch>
   while (e < e_end) {
     while (start[row + 1] <= e) ++row;  // past the rows that ended (or were empty)
     const std::uint32_t k_end = std::min(start[row + 1], e_end);
-    const double* pi = P + kPointStride * row;
-    const double xi = pi[0], yi = pi[1], zi = pi[2], ai = pi[3];
+    const double xi = x[row], yi = y[row], zi = z[row], ai = radius[row];
     for (std::uint32_t k = e; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
-      const double* pj = P + kPointStride * j;
-      if constexpr (Prefetch) {
-        __builtin_prefetch(P + kPointStride * neighbour[k + kPrefetchAhead]);
-        __builtin_prefetch(M + kRecordStride * j);
-        __builtin_prefetch(F + kRecordStride * j, 1);  // for writing
-      }
-      const double dx = minimum_image(xi - pj[0], L, half);
-      const double dy = minimum_image(yi - pj[1], L, half);
-      const double dz = minimum_image(zi - pj[2], L, half);
+      const double dx = minimum_image(xi - x[j], L, half);
+      const double dy = minimum_image(yi - y[j], L, half);
+      const double dz = minimum_image(zi - z[j], L, half);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double aj = pj[3];
+      const double aj = radius[j];
       const double rsum = ai + aj;
       // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
       // already in registers is stored: pass 2 would have to gather it element by element.
@@ -282,14 +277,13 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
     out.defer<Friction>(s.row, s.fxi, s.fyi, s.fzi, s.txi, s.tyi, s.tzi);
     return;
   }
-  double* f = out.of(s.row);
-  f[0] += s.fxi;
-  f[1] += s.fyi;
-  f[2] += s.fzi;
+  out.fx[s.row] += s.fxi;
+  out.fy[s.row] += s.fyi;
+  out.fz[s.row] += s.fzi;
   if constexpr (Friction) {
-    f[kRotationLane] += s.txi;
-    f[kRotationLane + 1] += s.tyi;
-    f[kRotationLane + 2] += s.tzi;
+    out.tx[s.row] += s.txi;
+    out.ty[s.row] += s.tyi;
+    out.tz[s.row] += s.tzi;
   }
 }
 
@@ -302,8 +296,12 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
                                         const LudingPairFactory& pair_law, const ForceTarget& out,
                                         ScatterState& state) {
   if (n == 0) return;
-  double* __restrict load = out.load;  // force of particle i at kRecordStride * i, torque after it
-  constexpr std::size_t T = kRotationLane;
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict fz = out.fz;
+  double* __restrict tx = out.tx;
+  double* __restrict ty = out.ty;
+  double* __restrict tz = out.tz;
   double* __restrict delta_max = list.delta_max.data();
   double* __restrict xi_x = list.xi_x.data();
   double* __restrict xi_y = list.xi_y.data();
@@ -322,14 +320,13 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
       if (Defers && out.defers(current)) {
         out.defer<Friction>(current, fxi, fyi, fzi, txi, tyi, tzi);
       } else {
-        double* f = load + kRecordStride * current;
-        f[0] += fxi;
-        f[1] += fyi;
-        f[2] += fzi;
+        fx[current] += fxi;
+        fy[current] += fyi;
+        fz[current] += fzi;
         if constexpr (Friction) {
-          f[T] += txi;
-          f[T + 1] += tyi;
-          f[T + 2] += tzi;
+          tx[current] += txi;
+          ty[current] += tyi;
+          tz[current] += tzi;
         }
       }
       fxi = fyi = fzi = txi = tyi = tzi = 0.0;
@@ -368,15 +365,14 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
       out.defer<Friction>(j, -f_x, -f_y, -f_z, Friction ? -b.tj_x[q] : 0.0, Friction ? -b.tj_y[q] : 0.0,
                           Friction ? -b.tj_z[q] : 0.0);
     } else {
-      double* f = load + kRecordStride * j;
       if constexpr (Friction) {
-        f[T] -= b.tj_x[q];
-        f[T + 1] -= b.tj_y[q];
-        f[T + 2] -= b.tj_z[q];
+        tx[j] -= b.tj_x[q];
+        ty[j] -= b.tj_y[q];
+        tz[j] -= b.tj_z[q];
       }
-      f[0] -= f_x;
-      f[1] -= f_y;
-      f[2] -= f_z;
+      fx[j] -= f_x;
+      fy[j] -= f_y;
+      fz[j] -= f_z;
     }
     s.virial_trace += b.virial[q];
   }
@@ -428,13 +424,12 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0,
                          dt,
                          params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0};
-  const LawArrays arrays{b.i, b.j, b.k, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.motion_data(), list.delta_max.data(),
+  const LawArrays arrays{b.i, b.j, b.k, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.vx.data(), p.vy.data(),
+                         p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
                          list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
                          b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
-  const bool prefetch = p.size() >= kPrefetchParticles;
-  const std::size_t entries = list.j.size();
   std::size_t contacts = 0, row = row_begin;
   const std::uint32_t e_end = list.start[row_end];
   for (std::uint32_t e = list.start[row_begin]; e < e_end;) {
@@ -442,10 +437,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                                         ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
                                         : e_end;
     std::size_t gone = 0;
-    const std::size_t n =
-        prefetch && block_end + kPrefetchAhead <= entries
-            ? find_contacts<Friction, Plastic, true>(row, e, block_end, p, list, L, half, b, gone)
-            : find_contacts<Friction, Plastic, false>(row, e, block_end, p, list, L, half, b, gone);
+    const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);

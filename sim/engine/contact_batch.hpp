@@ -64,12 +64,6 @@ struct ContactBatch {
   alignas(64) std::uint32_t gone[kEntries];
 };
 
-// From this many particles pass 1 prefetches the neighbours' records (their Point some entries
-// ahead, their Motion and Load for passes 2 and 3): they come from memory, not from cache.
-// Measured (docs/performance.md, N scan): 1.3-1.5 x faster from N = 2e5 to 1e6, no gain at 2e4;
-// at N = 5e3 the ~5 % more instructions cost more than the misses they hide.
-inline constexpr std::size_t kPrefetchParticles = 20000;
-
 // Rows [row_begin, row_end) of the half list, as force_rows<Friction, Plastic, false, Budget>.
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,

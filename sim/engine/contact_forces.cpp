@@ -29,9 +29,22 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   const double k2hat = params.k2hat();
   const LudingPairFactory pair_law(params);
   const double arm_shift = params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0;
-  const Point* __restrict point = p.point.data();
-  const Motion* __restrict motion = p.motion.data();
-  Load* __restrict load = reinterpret_cast<Load*>(out.load);
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict fz = out.fz;
+  double* __restrict tx = out.tx;
+  double* __restrict ty = out.ty;
+  double* __restrict tz = out.tz;
   const std::uint32_t* __restrict start = list.start.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   double* __restrict delta_max = list.delta_max.data();
@@ -44,19 +57,18 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
   std::size_t contacts = 0;
 
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const double xi = point[i].x, yi = point[i].y, zi = point[i].z, ai = point[i].radius;
-    const Vec3 vi(motion[i].vx, motion[i].vy, motion[i].vz);
-    const Vec3 wi = Friction ? Vec3(motion[i].wx, motion[i].wy, motion[i].wz) : Vec3::Zero();
+    const double xi = x[i], yi = y[i], zi = z[i], ai = radius[i];
+    const Vec3 vi(vx[i], vy[i], vz[i]);
+    const Vec3 wi = Friction ? Vec3(wx[i], wy[i], wz[i]) : Vec3::Zero();
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
     const std::uint32_t k_end = start[i + 1];
     for (std::uint32_t k = start[i]; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
-      const Point& pj = point[j];
-      const double dx = minimum_image(xi - pj.x, L, half);
-      const double dy = minimum_image(yi - pj.y, L, half);
-      const double dz = minimum_image(zi - pj.z, L, half);
+      const double dx = minimum_image(xi - x[j], L, half);
+      const double dy = minimum_image(yi - y[j], L, half);
+      const double dz = minimum_image(zi - z[j], L, half);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double aj = pj.radius;
+      const double aj = radius[j];
       const double rsum = ai + aj;
       if (r2 >= rsum * rsum) {  // not in contact: forget the history
         if constexpr (Plastic) delta_max[k] = 0.0;
@@ -70,7 +82,7 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       const double inv_r = 1.0 / r;
       const Vec3 nrm(dx * inv_r, dy * inv_r, dz * inv_r);  // from j to i
       const double delta = rsum - r;
-      const Vec3 dv = vi - Vec3(motion[j].vx, motion[j].vy, motion[j].vz);
+      const Vec3 dv = vi - Vec3(vx[j], vy[j], vz[j]);
       const double vn = dv.dot(nrm);  // > 0: separating; delta_dot = -vn
 
       double f_hys;
@@ -96,7 +108,7 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       Vec3 f_t = Vec3::Zero();
       double tjx = 0.0, tjy = 0.0, tjz = 0.0;  // the torque contribution on j (subtracted)
       if constexpr (Friction) {
-        const Vec3 wj(motion[j].wx, motion[j].wy, motion[j].wz);
+        const Vec3 wj(wx[j], wy[j], wz[j]);
         const double vi_arm = ai - arm_shift * delta, vj_arm = aj - arm_shift * delta;
         const Vec3 v_rel = dv - (vi_arm * wi + vj_arm * wj).cross(nrm);
         const Vec3 v_t = v_rel - v_rel.dot(nrm) * nrm;
@@ -130,15 +142,14 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       if (out.defers(j)) {
         out.defer<Friction>(j, -force.x(), -force.y(), -force.z(), -tjx, -tjy, -tjz);
       } else {
-        Load& f = load[j];
         if constexpr (Friction) {
-          f.tx -= tjx;
-          f.ty -= tjy;
-          f.tz -= tjz;
+          tx[j] -= tjx;
+          ty[j] -= tjy;
+          tz[j] -= tjz;
         }
-        f.fx -= force.x();
-        f.fy -= force.y();
-        f.fz -= force.z();
+        fx[j] -= force.x();
+        fy[j] -= force.y();
+        fz[j] -= force.z();
       }
       ++contacts;
       if (Measure && o.full_virial) {
@@ -163,14 +174,13 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
       out.defer<Friction>(i, fxi, fyi, fzi, txi, tyi, tzi);
       continue;
     }
-    Load& f = load[i];
-    f.fx += fxi;
-    f.fy += fyi;
-    f.fz += fzi;
+    fx[i] += fxi;
+    fy[i] += fyi;
+    fz[i] += fzi;
     if constexpr (Friction) {
-      f.tx += txi;
-      f.ty += tyi;
-      f.tz += tzi;
+      tx[i] += txi;
+      ty[i] += tyi;
+      tz[i] += tzi;
     }
   }
   sums.dissipation += dashpot_power * o.dt + slip_dissipation;
@@ -183,9 +193,16 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
 // contacts add to them. Returns the energy the damping dissipates in a step of dt. (Serial: with
 // threads, the reduction over threads does the same in its pass.)
 double start_with_background_damping(Particles& p, const ContactParams& params, double dt) {
+  const double gb = params.gamma_b(), gbr = params.gamma_br();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  return start_with_drag(p.load_data(), p.motion_data(), params.gamma_b(), params.gamma_br(), p.has_rotation(), 0, n) *
-         dt;
+  const double v2 = start_with_drag(p.fx.data(), p.vx.data(), gb, 0, n) +
+                    start_with_drag(p.fy.data(), p.vy.data(), gb, 0, n) +
+                    start_with_drag(p.fz.data(), p.vz.data(), gb, 0, n);
+  double w2 = 0.0;
+  if (p.has_rotation())
+    w2 = start_with_drag(p.tx.data(), p.wx.data(), gbr, 0, n) + start_with_drag(p.ty.data(), p.wy.data(), gbr, 0, n) +
+         start_with_drag(p.tz.data(), p.wz.data(), gbr, 0, n);
+  return (gb * v2 + gbr * w2) * dt;
 }
 
 template <bool Friction, bool Plastic, bool Measure, bool Budget>
@@ -211,7 +228,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
   auto on_one_thread = [&]() {
     damping = start_with_background_damping(p, params, o.dt);
-    const ForceTarget out{p.load_data(), o.contact_count ? o.contact_count->data() : nullptr};
+    const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
+                          p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records);
     if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
   };
@@ -227,10 +245,18 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     for (auto& r : ws.records) r.clear();
     ws.deferred.resize(threads);
     for (auto& d : ws.deferred) d.clear();
+    const int arrays = Friction ? 6 : 3;
     const double gb = params.gamma_b(), gbr = params.gamma_br();
+    double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
+                                Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
+                                Friction ? p.tz.data() : nullptr};
+    const double* const velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
+                                       Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
+                                       Friction ? p.wz.data() : nullptr};
+    const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
     std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
     damping_power.assign(threads, 0.0);
-    const ForceTarget direct{p.load_data(), nullptr};
+    const ForceTarget direct{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
@@ -243,7 +269,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         // The particles this thread adds to first start at the drag, as with one thread.
         double power = 0.0;
         for (const auto& [b, e] : ws.split.first_runs[t])
-          power += start_with_drag(p.load_data(), p.motion_data(), gb, gbr, p.has_rotation(), b, e);
+          for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
         damping_power[t] = power;
         ForceTarget out = direct;
         out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;

@@ -6,8 +6,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/engine/particles.hpp"
-
 namespace mm::sim {
 
 // A force (and torque) a thread adds to a particle that a lower thread adds to first: kept, and
@@ -22,13 +20,11 @@ struct DeferredAdd {
 // any thread count gives the same sums bit for bit: thread t adds directly only to particles
 // no lower thread adds to (first[i] == t) and defers the others.
 struct ForceTarget {
-  double* load;          // the Load records as doubles: particle i's force at kRecordStride * i
+  double *fx, *fy, *fz, *tx, *ty, *tz;
   std::uint32_t* count;  // per-particle contact counts, or null
   const std::uint16_t* first = nullptr;  // per particle, the lowest thread that adds to it
   std::uint16_t thread = 0;
   std::vector<DeferredAdd>* deferred = nullptr;
-
-  double* of(std::size_t i) const { return load + kRecordStride * i; }
 
   // Thread 0 comes first everywhere: it never defers (nor does one thread).
   bool defers(std::size_t i) const { return thread != 0 && first[i] < thread; }

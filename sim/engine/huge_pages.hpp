@@ -1,7 +1,7 @@
 #pragma once
 // Large per-particle and per-contact arrays on transparent huge pages (Linux, where THP is in
-// `madvise` mode as on Debian): every neighbour visited in the force loop touches its three
-// records and the history arrays, and at N = 1e6 the 4 KB pages overflow the TLB. Reallocates the vector
+// `madvise` mode as on Debian): with ~20 arrays of N doubles, every neighbour visited in the force
+// loop touches ~16 pages, and at N = 1e6 the 4 KB pages overflow the TLB. Reallocates the vector
 // with room for `capacity` elements and asks the kernel for huge pages before the memory is touched.
 
 #include <cstddef>

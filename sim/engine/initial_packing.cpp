@@ -21,16 +21,16 @@ InitialState random_packing(const ParticleSpec& spec, bool rotation) {
   std::uniform_real_distribution<double> radius(spec.radius_min, spec.radius_max);
   double volume = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    p.point[i].radius = radius(rng);
-    volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.point[i].radius, 3);
+    p.radius[i] = radius(rng);
+    volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
     p.id[i] = static_cast<std::int64_t>(i + 1);
   }
   s.box_length = std::cbrt(volume / spec.initial_volume_fraction);
   std::uniform_real_distribution<double> coordinate(0.0, s.box_length);
   for (std::size_t i = 0; i < n; ++i) {
-    p.point[i].x = coordinate(rng);
-    p.point[i].y = coordinate(rng);
-    p.point[i].z = coordinate(rng);
+    p.x[i] = coordinate(rng);
+    p.y[i] = coordinate(rng);
+    p.z[i] = coordinate(rng);
   }
   p.set_solid_spheres(spec.density);
   return s;
@@ -92,8 +92,11 @@ InitialState read_lammps_data(const std::string& path, bool rotation) {
       fail("expected `id type diameter density x y z` (atom_style sphere)");
     if (!(diameter > 0) || !(density > 0)) fail("diameter and density must be positive");
     p.id[read] = id;
-    p.point[read] = {x - lo[0], y - lo[1], z - lo[2], 0.5 * diameter};
-    p.mass[read] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.point[read].radius, 3);
+    p.radius[read] = 0.5 * diameter;
+    p.x[read] = x - lo[0];
+    p.y[read] = y - lo[1];
+    p.z[read] = z - lo[2];
+    p.mass[read] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[read], 3);
     ++read;
   }
   if (read != n) fail(fmt::format("the Atoms section ends after {} of {} atoms", read, n));
@@ -117,18 +120,21 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
   p.resize(n, rotation);
   for (std::size_t i = 0; i < n; ++i) {
     p.id[i] = snap.particles.id.empty() ? static_cast<std::int64_t>(i + 1) : snap.particles.id[i];
+    p.radius[i] = snap.particles.radius[i];
     p.mass[i] = snap.particles.mass[i];
     const coarse::Vec3 x = snap.particles.position[i] - snap.box.lo;
-    p.point[i] = {x.x(), x.y(), x.z(), snap.particles.radius[i]};
+    p.x[i] = x.x();
+    p.y[i] = x.y();
+    p.z[i] = x.z();
     if (snap.particles.has_velocity()) {
-      p.motion[i].vx = snap.particles.velocity[i].x();
-      p.motion[i].vy = snap.particles.velocity[i].y();
-      p.motion[i].vz = snap.particles.velocity[i].z();
+      p.vx[i] = snap.particles.velocity[i].x();
+      p.vy[i] = snap.particles.velocity[i].y();
+      p.vz[i] = snap.particles.velocity[i].z();
     }
     if (rotation && snap.particles.has_angular_velocity()) {
-      p.motion[i].wx = snap.particles.angular_velocity[i].x();
-      p.motion[i].wy = snap.particles.angular_velocity[i].y();
-      p.motion[i].wz = snap.particles.angular_velocity[i].z();
+      p.wx[i] = snap.particles.angular_velocity[i].x();
+      p.wy[i] = snap.particles.angular_velocity[i].y();
+      p.wz[i] = snap.particles.angular_velocity[i].z();
     }
   }
   p.set_inverse_masses();

@@ -1,8 +1,7 @@
 #pragma once
-// The integrator's per-particle loops (velocity Verlet with the box's affine deformation), on the
-// packed records (particles.hpp) 4 lanes at a time: x, y, z (and the radius, untouched) of a
-// Point, the velocity or angular velocity half of a Motion. No branch on the common path, no
-// early exit. System calls them on the whole range, or on each thread's share of it.
+// The integrator's per-particle loops (velocity Verlet with the box's affine deformation), written
+// so that they vectorise: no branch on the common path, no early exit. System calls them on the
+// whole range, or on each thread's share of it.
 
 #include <cstdint>
 
@@ -12,8 +11,8 @@
 namespace mm::sim {
 
 struct IntegratorArrays {
-  double *point, *motion;  // Point and Motion records as doubles (kPointStride, kRecordStride)
-  const double *load, *inv_mass, *inv_inertia;
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *inv_mass, *inv_inertia;
   bool rotation;
   explicit IntegratorArrays(Particles& p);
 };

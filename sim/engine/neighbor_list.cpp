@@ -54,9 +54,9 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   y_ref_.resize(n);
   z_ref_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    x_ref_[i] = p.point[i].x * inv_L;
-    y_ref_[i] = p.point[i].y * inv_L;
-    z_ref_[i] = p.point[i].z * inv_L;
+    x_ref_[i] = p.x[i] * inv_L;
+    y_ref_[i] = p.y[i] * inv_L;
+    z_ref_[i] = p.z[i] * inv_L;
   }
   length_at_build_ = box.length;
   ++builds_;
@@ -69,8 +69,7 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box) {
   const std::size_t n = p.size();
   const double L = box.length, half = 0.5 * L;
-  max_radius_ = 0.0;
-  for (const Point& q : p.point) max_radius_ = std::max(max_radius_, q.radius);
+  max_radius_ = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   const double reach = 2.0 * max_radius_ + skin_;
   start.assign(n + 1, 0);
   j.clear();
@@ -78,11 +77,10 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
   if (nc < 3) {  // box too small for distinct neighbour cells: all pairs (minimum image)
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = a + 1; b < n; ++b) {
-        const Point &pa = p.point[a], &pb = p.point[b];
-        const double dx = minimum_image(pa.x - pb.x, L, half);
-        const double dy = minimum_image(pa.y - pb.y, L, half);
-        const double dz = minimum_image(pa.z - pb.z, L, half);
-        const double cut = pa.radius + pb.radius + skin_;
+        const double dx = minimum_image(p.x[a] - p.x[b], L, half);
+        const double dy = minimum_image(p.y[a] - p.y[b], L, half);
+        const double dz = minimum_image(p.z[a] - p.z[b], L, half);
+        const double cut = p.radius[a] + p.radius[b] + skin_;
         if (dx * dx + dy * dy + dz * dz < cut * cut) j.push_back(static_cast<std::uint32_t>(b));
       }
       start[a + 1] = static_cast<std::uint32_t>(j.size());
@@ -127,7 +125,7 @@ void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {
   cell_xyz_.resize(3 * n);
   cell_of_.resize(n);
   for (std::size_t a = 0; a < n; ++a) {
-    const int cx = cell_of(p.point[a].x), cy = cell_of(p.point[a].y), cz = cell_of(p.point[a].z);
+    const int cx = cell_of(p.x[a]), cy = cell_of(p.y[a]), cz = cell_of(p.z[a]);
     cell_xyz_[3 * a] = cx;
     cell_xyz_[3 * a + 1] = cy;
     cell_xyz_[3 * a + 2] = cz;
@@ -147,10 +145,10 @@ void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {
   for (std::size_t a = 0; a < n; ++a) {
     const std::uint32_t q = cell_fill_[cell_of_[a]]++;
     binned_index_[q] = static_cast<std::uint32_t>(a);
-    binned_x_[q] = p.point[a].x;
-    binned_y_[q] = p.point[a].y;
-    binned_z_[q] = p.point[a].z;
-    binned_radius_[q] = p.point[a].radius;
+    binned_x_[q] = p.x[a];
+    binned_y_[q] = p.y[a];
+    binned_z_[q] = p.z[a];
+    binned_radius_[q] = p.radius[a];
   }
 }
 
@@ -158,7 +156,7 @@ namespace {
 
 // What the row collection reads: the particles, and the cells' members in sequence.
 struct CellView {
-  const Point* point;
+  const double *x, *y, *z, *radius;
   const int* cell_xyz;
   const std::uint32_t *cell_start, *index;
   const double *bx, *by, *bz, *br;
@@ -197,8 +195,7 @@ MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::s
     return m;
   };
   for (std::size_t a = begin; a < end; ++a) {
-    const Point& pa = v.point[a];
-    const double xa = pa.x, ya = pa.y, za = pa.z, ra = pa.radius + skin;
+    const double xa = v.x[a], ya = v.y[a], za = v.z[a], ra = v.radius[a] + skin;
     const int cx = v.cell_xyz[3 * a], cy = v.cell_xyz[3 * a + 1], cz = v.cell_xyz[3 * a + 2];
     std::size_t m = 0;
     // The three cells along x of each (y, z) neighbour row are adjacent in the binned arrays:
@@ -230,7 +227,7 @@ MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::s
 
 void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
                                 std::size_t end, std::vector<std::uint32_t>& out) {
-  const CellView view{p.point.data(), cell_xyz_.data(),
+  const CellView view{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), cell_xyz_.data(),
                       cell_start_.data(), binned_index_.data(), binned_x_.data(), binned_y_.data(),
                       binned_z_.data(), binned_radius_.data(), box.length, skin_, nc};
   collect_rows_of(view, begin, end, out, start.data());

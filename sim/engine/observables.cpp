@@ -15,7 +15,7 @@ Observables measure_observables(const System& s, const std::vector<ContactRecord
   o.box_length = s.box().length;
   o.stress_contact = s.last_sums().virial / V;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v(p.motion[i].vx, p.motion[i].vy, p.motion[i].vz);
+    const Eigen::Vector3d v(p.vx[i], p.vy[i], p.vz[i]);
     o.stress_kinetic += p.mass[i] * v * v.transpose();
   }
   o.stress_kinetic /= V;
@@ -23,7 +23,7 @@ Observables measure_observables(const System& s, const std::vector<ContactRecord
   o.p_kinetic = o.stress_kinetic.trace() / 3.0;
   o.p = o.p_contact + o.p_kinetic;
   double mean_radius = 0.0;
-  for (const Point& q : p.point) mean_radius += q.radius;
+  for (double a : p.radius) mean_radius += a;
   mean_radius /= static_cast<double>(n);
   o.p_star = o.p / (s.params().k2hat() / (2.0 * mean_radius));
   o.contacts = s.last_sums().contacts;

@@ -219,12 +219,11 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   InitialState init = scene.particles.from.empty()
                           ? random_packing(scene.particles, rotation)
                           : read_initial_state(scene.particles.from, rotation);
-  const std::vector<Point>& points = init.particles.point;
-  double radius_min = points.empty() ? 1.0 : points[0].radius;
+  double radius_min = init.particles.radius.empty() ? 1.0 : init.particles.radius[0];
   double density = 0.0;
   for (std::size_t i = 0; i < init.particles.size(); ++i) {
-    radius_min = std::min(radius_min, points[i].radius);
-    density = init.particles.mass[i] / (4.0 / 3.0 * std::numbers::pi * std::pow(points[i].radius, 3));
+    radius_min = std::min(radius_min, init.particles.radius[i]);
+    density = init.particles.mass[i] / (4.0 / 3.0 * std::numbers::pi * std::pow(init.particles.radius[i], 3));
   }
   const double dt = scene_time_step(scene, radius_min, density);
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,

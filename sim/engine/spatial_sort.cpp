@@ -41,8 +41,7 @@ std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, s
   };
   std::vector<std::uint64_t> code(n);
   for (std::size_t i = 0; i < n; ++i)
-    code[i] = spread_bits(cell(p.point[i].x)) | spread_bits(cell(p.point[i].y)) << 1 |
-              spread_bits(cell(p.point[i].z)) << 2;
+    code[i] = spread_bits(cell(p.x[i])) | spread_bits(cell(p.y[i])) << 1 | spread_bits(cell(p.z[i])) << 2;
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
@@ -90,12 +89,8 @@ void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::u
 }
 
 void permute_particles(Particles& p, const std::vector<std::uint32_t>& order) {
-  std::vector<bool> moved;
-  permute_in_place(p.point, order, moved);
-  permute_in_place(p.motion, order, moved);
-  permute_in_place(p.load, order, moved);
   std::vector<double> scratch;
-  for (auto* v : {&p.mass, &p.inv_mass, &p.inv_inertia}) permute_array(*v, order, scratch);
+  for (const auto& [name, v] : Particles::double_arrays(p)) permute_array(*v, order, scratch);
   std::vector<std::int64_t> id_scratch;
   permute_array(p.id, order, id_scratch);
   std::vector<std::uint32_t> home_scratch;

@@ -40,23 +40,4 @@ template <class T> void permute_array(std::vector<T>& v, const std::vector<std::
   std::copy(scratch.begin(), scratch.end(), v.begin());
 }
 
-// The same in place, cycle by cycle, for the large records (a copy of the 64-byte ones would add
-// 64 bytes per particle to the peak memory). `moved` is reused between calls.
-template <class T> void permute_in_place(std::vector<T>& v, const std::vector<std::uint32_t>& order,
-                                         std::vector<bool>& moved) {
-  if (v.empty()) return;
-  moved.assign(v.size(), false);
-  for (std::size_t first = 0; first < v.size(); ++first) {
-    if (moved[first]) continue;
-    const T kept = v[first];
-    std::size_t k = first;
-    for (std::size_t from = order[k]; from != first; k = from, from = order[k]) {
-      v[k] = v[from];
-      moved[k] = true;
-    }
-    v[k] = kept;
-    moved[k] = true;
-  }
-}
-
 }  // namespace mm::sim

@@ -37,32 +37,34 @@ System::System(Particles particles, double box_length, const ContactParams& para
     : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every) {
   box_.length = box_length;
   const bool rotation = params_.frictional();
-  // Frictional scenes need rotation; frictionless ones do not carry it.
-  if (rotation != p_.has_rotation()) p_.set_rotation(rotation);
+  if (rotation != p_.has_rotation()) {
+    // Frictional scenes need rotation; frictionless ones do not carry it.
+    const std::size_t n = p_.size();
+    for (auto* v : {&p_.wx, &p_.wy, &p_.wz, &p_.tx, &p_.ty, &p_.tz, &p_.inv_inertia})
+      v->assign(rotation ? n : 0, 0.0);
+  }
   p_.set_inverse_masses();  // derived from mass and radius, whatever the caller filled in
-  back_with_huge_pages(p_.point, p_.size());
-  back_with_huge_pages(p_.motion, p_.size());
-  back_with_huge_pages(p_.load, p_.size());
-  for (auto* v : {&p_.mass, &p_.inv_mass, &p_.inv_inertia}) back_with_huge_pages(*v, v->size());
+  for (const auto& [name, v] : Particles::double_arrays(p_)) back_with_huge_pages(*v, v->size());
   if (p_.home.size() != p_.size()) p_.set_input_order();
-  for (Point& q : p_.point) {
-    particle_volume_ += 4.0 / 3.0 * std::numbers::pi * q.radius * q.radius * q.radius;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double a = p_.radius[i];
+    particle_volume_ += 4.0 / 3.0 * std::numbers::pi * a * a * a;
     // wrap into [0, L)
-    for (double* c : {&q.x, &q.y, &q.z}) {
-      *c -= box_.length * std::floor(*c / box_.length);
-      if (*c >= box_.length) *c = 0.0;
+    for (auto* c : {&p_.x, &p_.y, &p_.z}) {
+      double& v = (*c)[i];
+      v -= box_.length * std::floor(v / box_.length);
+      if (v >= box_.length) v = 0.0;
     }
   }
   double a1 = 0.0, a2 = 0.0;  // the two largest radii
-  for (const Point& q : p_.point) {
-    const double a = q.radius;
+  for (double a : p_.radius) {
     if (a > a1) a2 = std::exchange(a1, a);
     else a2 = std::max(a2, a);
   }
   smallest_box_ = p_.size() == 1 ? 2.0 * a1 : 2.0 * (a1 + a2);
   check_box_size(box_.length);
   list_.configure(skin, rotation);
-  for (const Point& q : p_.point) mean_radius_ += q.radius / static_cast<double>(p_.size());
+  for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
   evaluate_forces(true, nullptr, false);
@@ -76,20 +78,16 @@ double System::volume_fraction() const { return particle_volume_ / box_.volume()
 
 double System::kinetic_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const Motion& m = p_.motion[i];
-    e += p_.mass[i] * (m.vx * m.vx + m.vy * m.vy + m.vz * m.vz);
-  }
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
   return 0.5 * e;
 }
 
 double System::rotational_energy() const {
   if (!p_.has_rotation()) return 0.0;
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const Motion& m = p_.motion[i];
-    e += (m.wx * m.wx + m.wy * m.wy + m.wz * m.wz) / p_.inv_inertia[i];
-  }
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]) / p_.inv_inertia[i];
   return 0.5 * e;
 }
 
@@ -136,11 +134,9 @@ void System::check_box_size(double length) const {
 }
 
 std::string System::describe_particle(std::size_t i) const {
-  const Point& q = p_.point[i];
-  const Motion& m = p_.motion[i];
-  const Load& f = p_.load[i];
   std::string s = fmt::format("particle id {} (index {}): x = ({}, {}, {}), v = ({}, {}, {}), f = ({}, {}, {}), radius {}",
-                              p_.id[i], i, q.x, q.y, q.z, m.vx, m.vy, m.vz, f.fx, f.fy, f.fz, q.radius);
+                              p_.id[i], i, p_.x[i], p_.y[i], p_.z[i], p_.vx[i], p_.vy[i], p_.vz[i],
+                              p_.fx[i], p_.fy[i], p_.fz[i], p_.radius[i]);
   // its contacts, as the list and the history hold them
   const double L = box_.length;
   for (std::size_t a = 0; a + 1 < list_.start.size(); ++a)
@@ -148,13 +144,12 @@ std::string System::describe_particle(std::size_t i) const {
       const std::size_t b = list_.j[k];
       if (a != i && b != i) continue;
       const std::size_t other = a == i ? b : a;
-      const Point& o = p_.point[other];
       double d2 = 0.0;
-      for (const double d : {q.x - o.x, q.y - o.y, q.z - o.z}) {
-        const double image = minimum_image(d, L, 0.5 * L);
-        d2 += image * image;
+      for (const auto* c : {&p_.x, &p_.y, &p_.z}) {
+        const double d = minimum_image((*c)[i] - (*c)[other], L, 0.5 * L);
+        d2 += d * d;
       }
-      const double overlap = q.radius + o.radius - std::sqrt(d2);
+      const double overlap = p_.radius[i] + p_.radius[other] - std::sqrt(d2);
       if (!(overlap <= 0.0))
         s += fmt::format("\n  contact with id {}: overlap {}, delta_max {}", p_.id[other], overlap,
                          list_.delta_max.empty() ? 0.0 : list_.delta_max[k]);
@@ -164,10 +159,8 @@ std::string System::describe_particle(std::size_t i) const {
 
 void System::check_finite() const {
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    const Point& q = p_.point[i];
-    const Motion& m = p_.motion[i];
-    const Load& f = p_.load[i];
-    const double sum = q.x + q.y + q.z + m.vx + m.vy + m.vz + f.fx + f.fy + f.fz;
+    const double sum = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.fx[i] +
+                       p_.fy[i] + p_.fz[i];
     if (!std::isfinite(sum))
       throw NumericalError(fmt::format("non-finite state at step {} (time {}): {}", step_, time_,
                                        describe_particle(i)));

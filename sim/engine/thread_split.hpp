@@ -40,14 +40,13 @@ struct ThreadSplit {
 template <bool Friction>
 void add_deferred(const std::vector<DeferredAdd>& deferred, const ForceTarget& out) {
   for (const DeferredAdd& d : deferred) {
-    double* f = out.of(d.particle);
-    f[0] += d.f[0];
-    f[1] += d.f[1];
-    f[2] += d.f[2];
+    out.fx[d.particle] += d.f[0];
+    out.fy[d.particle] += d.f[1];
+    out.fz[d.particle] += d.f[2];
     if constexpr (Friction) {
-      f[kRotationLane] += d.f[3];
-      f[kRotationLane + 1] += d.f[4];
-      f[kRotationLane + 2] += d.f[5];
+      out.tx[d.particle] += d.f[3];
+      out.ty[d.particle] += d.f[4];
+      out.tz[d.particle] += d.f[5];
     }
   }
 }

@@ -21,16 +21,16 @@ coarse::Snapshot export_snapshot(const System& s, const std::vector<ContactRecor
   q.position.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     q.id[h[i]] = p.id[i];
-    q.radius[h[i]] = p.point[i].radius;
+    q.radius[h[i]] = p.radius[i];
     q.mass[h[i]] = p.mass[i];
-    q.position[h[i]] = {p.point[i].x, p.point[i].y, p.point[i].z};
+    q.position[h[i]] = {p.x[i], p.y[i], p.z[i]};
   }
   if (velocities) {
     q.velocity.resize(n);
-    for (std::size_t i = 0; i < n; ++i) q.velocity[h[i]] = {p.motion[i].vx, p.motion[i].vy, p.motion[i].vz};
+    for (std::size_t i = 0; i < n; ++i) q.velocity[h[i]] = {p.vx[i], p.vy[i], p.vz[i]};
     if (p.has_rotation()) {
       q.angular_velocity.resize(n);
-      for (std::size_t i = 0; i < n; ++i) q.angular_velocity[h[i]] = {p.motion[i].wx, p.motion[i].wy, p.motion[i].wz};
+      for (std::size_t i = 0; i < n; ++i) q.angular_velocity[h[i]] = {p.wx[i], p.wy[i], p.wz[i]};
     }
   }
   if (contacts) {
@@ -55,8 +55,8 @@ coarse::Snapshot export_snapshot(const System& s, const std::vector<ContactRecor
       c.branch[k] = l;
       // contact point: from x_j along the normal by a_j - delta/2, wrapped into the box
       const double dist = l.norm();
-      const Point& pj = p.point[r.j];
-      coarse::Vec3 cp = coarse::Vec3(pj.x, pj.y, pj.z) + l * ((pj.radius - 0.5 * r.overlap) / dist);
+      coarse::Vec3 cp = coarse::Vec3(p.x[r.j], p.y[r.j], p.z[r.j]) +
+                        l * ((p.radius[r.j] - 0.5 * r.overlap) / dist);
       for (int a = 0; a < 3; ++a) cp[a] -= L * std::floor(cp[a] / L);
       c.contact_point[k] = cp;
       c.overlap[k] = r.overlap;

@@ -69,12 +69,12 @@ void expect_identical(const std::vector<T>& a, const std::vector<T>& b, const ch
 
 void expect_same_evaluation(const System& s, bool budget) {
   const Evaluation one = evaluate(s, true, budget), batched = evaluate(s, false, budget);
-  expect_identical(one.p.column_values("fx"), batched.p.column_values("fx"), "fx");
-  expect_identical(one.p.column_values("fy"), batched.p.column_values("fy"), "fy");
-  expect_identical(one.p.column_values("fz"), batched.p.column_values("fz"), "fz");
-  expect_identical(one.p.column_values("tx"), batched.p.column_values("tx"), "tx");
-  expect_identical(one.p.column_values("ty"), batched.p.column_values("ty"), "ty");
-  expect_identical(one.p.column_values("tz"), batched.p.column_values("tz"), "tz");
+  expect_identical(one.p.fx, batched.p.fx, "fx");
+  expect_identical(one.p.fy, batched.p.fy, "fy");
+  expect_identical(one.p.fz, batched.p.fz, "fz");
+  expect_identical(one.p.tx, batched.p.tx, "tx");
+  expect_identical(one.p.ty, batched.p.ty, "ty");
+  expect_identical(one.p.tz, batched.p.tz, "tz");
   expect_identical(one.list.delta_max, batched.list.delta_max, "delta_max");
   expect_identical(one.list.xi_x, batched.list.xi_x, "xi_x");
   expect_identical(one.list.xi_y, batched.list.xi_y, "xi_y");
@@ -138,16 +138,6 @@ TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
   omp_set_num_threads(saved);
 }
 
-// Large systems prefetch the neighbours' records in pass 1 (up to the list's last entries):
-// the same forces and history, bit for bit.
-TEST(BatchedLoopPrefetch, ALargeSystemGivesTheOnePassLoopBitForBit) {
-  ContactParams params;
-  params.kc_over_k = 5.0;
-  const System s = worked_state(params, static_cast<std::int64_t>(kPrefetchParticles));
-  ASSERT_GE(s.particles().size(), kPrefetchParticles);
-  expect_same_evaluation(s, true);
-}
-
 // A row longer than a block (ContactBatch::kEntries): one big sphere, first in the numbering,
 // touched by ~300 small ones. Its row runs through three blocks, and scatter carries its sums
 // from one to the next: still the one-pass result, bit for bit.
@@ -159,22 +149,22 @@ TEST(BatchedLoopLongRow, ARowThroughSeveralBlocksGivesTheOnePassLoopBitForBit) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> gap(-0.1, 0.1);  // half overlapping, half apart within the skin
-  p.point[0].x = p.point[0].y = p.point[0].z = 0.5 * L;
-  p.point[0].radius = big_radius;
+  p.x[0] = p.y[0] = p.z[0] = 0.5 * L;
+  p.radius[0] = big_radius;
   for (std::size_t i = 1; i <= small; ++i) {
     double nx = gauss(rng), ny = gauss(rng), nz = gauss(rng);
     const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
     const double r = big_radius + small_radius + gap(rng);
-    p.point[i].x = 0.5 * L + r * nx / norm;
-    p.point[i].y = 0.5 * L + r * ny / norm;
-    p.point[i].z = 0.5 * L + r * nz / norm;
-    p.point[i].radius = small_radius;
+    p.x[i] = 0.5 * L + r * nx / norm;
+    p.y[i] = 0.5 * L + r * ny / norm;
+    p.z[i] = 0.5 * L + r * nz / norm;
+    p.radius[i] = small_radius;
   }
   for (std::size_t i = 0; i <= small; ++i) {
-    p.motion[i].vx = 0.01 * gauss(rng);
-    p.motion[i].vy = 0.01 * gauss(rng);
-    p.motion[i].vz = 0.01 * gauss(rng);
-    p.motion[i].wx = 0.01 * gauss(rng);
+    p.vx[i] = 0.01 * gauss(rng);
+    p.vy[i] = 0.01 * gauss(rng);
+    p.vz[i] = 0.01 * gauss(rng);
+    p.wx[i] = 0.01 * gauss(rng);
   }
   p.set_solid_spheres(2000.0);
   ContactParams params;

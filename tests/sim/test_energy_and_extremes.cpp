@@ -25,7 +25,7 @@ double shadow_energy(const System& s) {
   const auto& p = s.particles();
   double f2m = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    f2m += (p.load[i].fx * p.load[i].fx + p.load[i].fy * p.load[i].fy + p.load[i].fz * p.load[i].fz) * p.inv_mass[i];
+    f2m += (p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i] + p.fz[i] * p.fz[i]) * p.inv_mass[i];
   return s.kinetic_energy() + s.last_sums().elastic_energy - s.dt() * s.dt() / 8.0 * f2m;
 }
 }  // namespace
@@ -38,10 +38,10 @@ TEST(EnergyConservation, UndampedElasticOscillationConservesEnergyOver1e5Steps) 
   p.resize(4, false);
   const double spacing = 1.95, L = 4 * spacing;
   for (int i = 0; i < 4; ++i) {
-    p.point[i].radius = 1.0;
-    p.point[i].x = spacing * (i + 0.5);
-    p.point[i].y = p.point[i].z = 0.5 * L;
-    p.motion[i].vx = (i % 2 ? -1.0 : 1.0) * 0.01 + 0.003 * i;  // a mix of modes
+    p.radius[i] = 1.0;
+    p.x[i] = spacing * (i + 0.5);
+    p.y[i] = p.z[i] = 0.5 * L;
+    p.vx[i] = (i % 2 ? -1.0 : 1.0) * 0.01 + 0.003 * i;  // a mix of modes
     p.id[i] = i;
   }
   p.set_solid_spheres(2000.0);
@@ -86,7 +86,7 @@ TEST(Extremes, HighCohesionLargeOverlapsNearTheStabilityLimitAndOverdampedStayFi
       std::vector<ContactRecord> records;
       s.step(true, &records);
       const auto& p = s.particles();
-      for (double v : {p.point[0].x, p.point[1].x, p.motion[0].vx, p.motion[1].vx, p.load[0].fx, p.load[1].fx, p.motion[0].wx, p.motion[1].wy})
+      for (double v : {p.x[0], p.x[1], p.vx[0], p.vx[1], p.fx[0], p.fx[1], p.wx[0], p.wy[1]})
         ASSERT_TRUE(std::isfinite(v)) << "case kc " << c.kc_over_k << " step " << i;
       if (!records.empty()) {
         const ContactRecord& r = records[0];

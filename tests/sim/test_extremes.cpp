@@ -58,13 +58,13 @@ Checked run_checked(System& s, const std::vector<std::pair<double, int>>& phases
       double mass = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         mass += p.mass[i];
-        const double sum = p.motion[i].vx + p.motion[i].vy + p.motion[i].vz + p.load[i].fx + p.load[i].fy + p.load[i].fz +
-                           (p.has_rotation() ? p.motion[i].wx + p.motion[i].wy + p.motion[i].wz + p.load[i].tx + p.load[i].ty + p.load[i].tz : 0.0);
+        const double sum = p.vx[i] + p.vy[i] + p.vz[i] + p.fx[i] + p.fy[i] + p.fz[i] +
+                           (p.has_rotation() ? p.wx[i] + p.wy[i] + p.wz[i] + p.tx[i] + p.ty[i] + p.tz[i] : 0.0);
         if (!std::isfinite(sum)) {
           ADD_FAILURE() << "non-finite state of particle " << i << " at step " << s.step_count();
           return c;
         }
-        for (double x : {p.point[i].x, p.point[i].y, p.point[i].z})
+        for (double x : {p.x[i], p.y[i], p.z[i]})
           if (!(x >= 0.0 && x < L)) {
             ADD_FAILURE() << "particle " << i << " outside the box at step " << s.step_count() << ": " << x;
             return c;
@@ -98,9 +98,9 @@ System random_system(const ContactParams& law, std::int64_t count, double nu, do
   std::mt19937_64 rng(seed + 1);
   std::normal_distribution<double> v(0.0, speed);
   for (std::size_t i = 0; i < init.particles.size() && speed > 0; ++i) {
-    init.particles.motion[i].vx = v(rng);
-    init.particles.motion[i].vy = v(rng);
-    init.particles.motion[i].vz = v(rng);
+    init.particles.vx[i] = v(rng);
+    init.particles.vy[i] = v(rng);
+    init.particles.vz[i] = v(rng);
   }
   return System(std::move(init.particles), init.box_length, law, dt, 0.3);
 }
@@ -175,11 +175,14 @@ TEST(Extremes, OneParticleCrossesThePeriodicBoundariesAndTwoCollideThroughThem) 
   const ContactParams law = paper_law(20.0);
   Particles one;
   one.resize(1, true);
-  one.point[0] = {9.5, 0.2, 5.0, 1.0};
-  one.motion[0].vx = 3.0;
-  one.motion[0].vy = -1.0;
-  one.motion[0].vz = 0.3;
-  one.motion[0].wz = 2.0;
+  one.radius = {1.0};
+  one.x = {9.5};
+  one.y = {0.2};
+  one.z = {5.0};
+  one.vx = {3.0};
+  one.vy = {-1.0};
+  one.vz = {0.3};
+  one.wz = {2.0};
   one.id = {1};
   one.set_solid_spheres(2000.0);
   System s1(std::move(one), 10.0, law, 0.0037, 0.3);
@@ -187,11 +190,12 @@ TEST(Extremes, OneParticleCrossesThePeriodicBoundariesAndTwoCollideThroughThem) 
 
   Particles two;
   two.resize(2, true);
-  two.point[0] = {0.6, 5.0, 5.0, 1.0};  // 1.6 apart through x = 0
-  two.point[1] = {9.0, 5.1, 5.0, 0.5};
-  two.motion[0].vx = -0.5;
-  two.motion[1].vx = 0.5;
-  two.motion[0].wy = 1.0;
+  two.radius = {1.0, 0.5};
+  two.x = {0.6, 9.0};  // 1.6 apart through x = 0
+  two.y = {5.0, 5.1};
+  two.z = {5.0, 5.0};
+  two.vx = {-0.5, 0.5};
+  two.wy = {1.0, 0.0};
   two.id = {1, 2};
   two.set_solid_spheres(2000.0);
   System s2(std::move(two), 10.0, law, 0.0037, 0.3);
@@ -205,7 +209,8 @@ TEST(Extremes, ABoxSmallerThanTwoDiametersIsRefusedNotSimulatedWrong) {
   // L < 2 a): N = 1 compressed towards nu = 0.82, L -> 1.72 a.
   Particles one;
   one.resize(1, false);
-  one.point[0] = {2.0, 2.0, 2.0, 1.0};
+  one.radius = {1.0};
+  one.x = one.y = one.z = {2.0};
   one.id = {1};
   one.set_solid_spheres(2000.0);
   ContactParams law = paper_law(0.0);
@@ -228,9 +233,9 @@ TEST(Extremes, DilutePackingWithoutContacts) {
   spec.initial_volume_fraction = 0.1;  // only for the radii; the positions are the grid's
   InitialState init = random_packing(spec, true);
   for (std::size_t i = 0; i < 27; ++i) {
-    init.particles.point[i].x = 5.0 + 10.0 * (i % 3);
-    init.particles.point[i].y = 5.0 + 10.0 * (i / 3 % 3);
-    init.particles.point[i].z = 5.0 + 10.0 * (i / 9);
+    init.particles.x[i] = 5.0 + 10.0 * (i % 3);
+    init.particles.y[i] = 5.0 + 10.0 * (i / 3 % 3);
+    init.particles.z[i] = 5.0 + 10.0 * (i / 9);
   }
   System still(std::move(init.particles), 30.0, paper_law(), 0.0037, 0.3);
   const double nu0 = still.volume_fraction();

@@ -26,13 +26,7 @@ TEST(ModelSelection, FrictionlessScenesCarryNoTangentialStateAndNoRotation) {
   System s(std::move(init.particles), init.box_length, frictionless, 0.0037, 0.3);
   for (int i = 0; i < 50; ++i) s.step();
   EXPECT_FALSE(s.particles().has_rotation());
-  // no 1/I, and the omega and torque lanes of the records are never written
-  EXPECT_TRUE(s.particles().inv_inertia.empty());
-  for (std::size_t i = 0; i < s.particles().size(); ++i) {
-    const Motion& m = s.particles().motion[i];
-    const Load& f = s.particles().load[i];
-    EXPECT_EQ(m.wx == 0.0 && m.wy == 0.0 && m.wz == 0.0 && f.tx == 0.0 && f.ty == 0.0 && f.tz == 0.0, true) << i;
-  }
+  EXPECT_TRUE(s.particles().tx.empty());
   EXPECT_TRUE(s.neighbor_list().xi_x.empty());
   EXPECT_TRUE(s.neighbor_list().sliding.empty());
   EXPECT_GT(s.last_sums().contacts, 0u);
@@ -107,8 +101,8 @@ TEST(ModelSelection, EnergyBudgetOffSkipsOnlyTheBookkeeping) {
     s.set_energy_budget(budget == 1);
     s.set_strain_rate(-1e-3);
     for (int i = 0; i < 300; ++i) s.step(i % 100 == 99);
-    x[budget] = s.particles().column_values("x");
-    wz[budget] = s.particles().column_values("wz");
+    x[budget] = s.particles().x;
+    wz[budget] = s.particles().wz;
     dissipated[budget] = s.dissipated_energy();
   }
   EXPECT_EQ(x[0], x[1]);

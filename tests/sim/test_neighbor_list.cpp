@@ -24,10 +24,10 @@ Csr brute_force(const Particles& p, double L, double skin) {
   out.start.push_back(0);
   for (std::size_t a = 0; a < p.size(); ++a) {
     for (std::size_t b = a + 1; b < p.size(); ++b) {
-      const double dx = minimum_image(p.point[a].x - p.point[b].x, L, 0.5 * L);
-      const double dy = minimum_image(p.point[a].y - p.point[b].y, L, 0.5 * L);
-      const double dz = minimum_image(p.point[a].z - p.point[b].z, L, 0.5 * L);
-      const double cut = p.point[a].radius + p.point[b].radius + skin;
+      const double dx = minimum_image(p.x[a] - p.x[b], L, 0.5 * L);
+      const double dy = minimum_image(p.y[a] - p.y[b], L, 0.5 * L);
+      const double dz = minimum_image(p.z[a] - p.z[b], L, 0.5 * L);
+      const double cut = p.radius[a] + p.radius[b] + skin;
       if (dx * dx + dy * dy + dz * dz < cut * cut) out.j.push_back(static_cast<std::uint32_t>(b));
     }
     out.start.push_back(static_cast<std::uint32_t>(out.j.size()));
@@ -93,10 +93,11 @@ TEST(NeighborList, HistoryFollowsItsPairThroughARebuild) {
   const std::vector<std::uint32_t> old_start = list.start, old_j = list.j;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> kick(-0.1, 0.1);
-  for (Point& q : s.particles.point)
-    for (double* c : {&q.x, &q.y, &q.z}) {
-      *c += kick(rng);
-      *c -= box.length * std::floor(*c / box.length);
+  for (std::size_t a = 0; a < s.particles.size(); ++a)
+    for (auto* c : {&s.particles.x, &s.particles.y, &s.particles.z}) {
+      double& v = (*c)[a];
+      v += kick(rng);
+      v -= box.length * std::floor(v / box.length);
     }
   list.build(s.particles, box);
   std::size_t kept = 0, fresh = 0;

@@ -26,7 +26,7 @@ TEST(RunFailures, ANanStopsTheRunNamingTheStepTheParticleAndItsContacts) {
   InitialState init = random_packing(spec, true);
   System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3);
   s.step();
-  s.particles().motion[17].vx = std::nan("");
+  s.particles().vx[17] = std::nan("");
   try {
     for (int i = 0; i < 10; ++i) s.step();
     FAIL() << "no error";

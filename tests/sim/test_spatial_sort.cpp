@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <random>
 #include <unordered_map>
 
 #include "sim/engine/initial_packing.hpp"
@@ -56,10 +55,9 @@ TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
   const Particles& p = init.particles;
   for (std::size_t k = 1; k < order.size(); ++k) {
     const std::size_t a = order[k - 1], b = order[k];
-    const Point &pa = p.point[a], &pb = p.point[b];
     double d2 = 0.0;
-    for (const double difference : {pa.x - pb.x, pa.y - pb.y, pa.z - pb.z}) {
-      const double d = minimum_image(difference, L, 0.5 * L);
+    for (const auto* c : {&p.x, &p.y, &p.z}) {
+      const double d = minimum_image((*c)[a] - (*c)[b], L, 0.5 * L);
       d2 += d * d;
     }
     gap += std::sqrt(d2) / static_cast<double>(order.size() - 1);
@@ -77,29 +75,9 @@ TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
     const std::size_t from = order[i];
     EXPECT_EQ(p.id[i], init.particles.id[from]);
     EXPECT_EQ(p.home[i], from);
-    EXPECT_EQ(p.point[i].x, init.particles.point[from].x);
-    EXPECT_EQ(p.point[i].radius, init.particles.point[from].radius);
+    EXPECT_EQ(p.x[i], init.particles.x[from]);
+    EXPECT_EQ(p.radius[i], init.particles.radius[from]);
     EXPECT_EQ(p.inv_inertia[i], init.particles.inv_inertia[from]);
-  }
-}
-
-// The records are permuted in place, cycle by cycle: the same result as through a copy, for
-// permutations with fixed points, long cycles and swaps.
-TEST(SpatialSort, InPlacePermutationEqualsTheCopy) {
-  std::mt19937 rng(11);
-  for (std::size_t n : {1u, 2u, 7u, 1000u}) {
-    std::vector<std::uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0u);
-    std::shuffle(order.begin(), order.end(), rng);
-    if (n > 4) std::swap(order[0], order[1]);
-    std::vector<double> values(n), scratch;
-    for (std::size_t i = 0; i < n; ++i) values[i] = 0.5 * static_cast<double>(i) + 1.0;
-    std::vector<double> by_copy = values, in_place = values;
-    permute_array(by_copy, order, scratch);
-    std::vector<bool> moved;
-    permute_in_place(in_place, order, moved);
-    EXPECT_EQ(in_place, by_copy) << n;
-    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(in_place[i], values[order[i]]);
   }
 }
 
@@ -129,9 +107,9 @@ TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
   const Particles &a = final_state[0], &b = final_state[1];
   for (std::size_t i = 0; i < a.size(); ++i) {
     const std::size_t k = at.at(a.id[i]);
-    worst = std::max({worst, std::abs(a.point[i].x - b.point[k].x), std::abs(a.point[i].y - b.point[k].y), std::abs(a.point[i].z - b.point[k].z)});
-    worst_w = std::max(worst_w, std::abs(a.motion[i].wx - b.motion[k].wx) + std::abs(a.motion[i].wy - b.motion[k].wy) + std::abs(a.motion[i].wz - b.motion[k].wz));
-    w_scale = std::max(w_scale, std::abs(a.motion[i].wx) + std::abs(a.motion[i].wy) + std::abs(a.motion[i].wz));
+    worst = std::max({worst, std::abs(a.x[i] - b.x[k]), std::abs(a.y[i] - b.y[k]), std::abs(a.z[i] - b.z[k])});
+    worst_w = std::max(worst_w, std::abs(a.wx[i] - b.wx[k]) + std::abs(a.wy[i] - b.wy[k]) + std::abs(a.wz[i] - b.wz[k]));
+    w_scale = std::max(w_scale, std::abs(a.wx[i]) + std::abs(a.wy[i]) + std::abs(a.wz[i]));
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(worst_w, 1e-6 * w_scale);
@@ -140,7 +118,7 @@ TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
 TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   InitialState init = packing(600, 4);
   const std::vector<std::int64_t> ids = init.particles.id;
-  const std::vector<double> radii = init.particles.column_values("radius");
+  const std::vector<double> radii = init.particles.radius;
   System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, 1);
   for (int step = 0; step < 50; ++step) s.step();
   ASSERT_GT(s.spatial_sorts(), 0);
@@ -153,8 +131,8 @@ TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   const auto at = index_of_ids(s.particles());
   for (std::size_t r = 0; r < ids.size(); ++r) {
     const std::size_t i = at.at(ids[r]);
-    EXPECT_EQ(snap.particles.position[r].x(), s.particles().point[i].x);
-    EXPECT_EQ(snap.particles.velocity[r].z(), s.particles().motion[i].vz);
+    EXPECT_EQ(snap.particles.position[r].x(), s.particles().x[i]);
+    EXPECT_EQ(snap.particles.velocity[r].z(), s.particles().vz[i]);
   }
 }
 

@@ -34,11 +34,11 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     for (int step = 0; step < 150; ++step) s.step(step % 50 == 49);  // measuring steps too
     // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    x[t] = s.particles().column_values("x");
-    vx[t] = s.particles().column_values("vx");
-    wz[t] = s.particles().column_values("wz");
-    fx[t] = s.particles().column_values("fx");
-    tz[t] = s.particles().column_values("tz");
+    x[t] = s.particles().x;
+    vx[t] = s.particles().vx;
+    wz[t] = s.particles().wz;
+    fx[t] = s.particles().fx;
+    tz[t] = s.particles().tz;
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
     sorts[t] = s.spatial_sorts();
@@ -91,10 +91,10 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
     SCOPED_TRACE(share.size());
     SCOPED_TRACE(share[0]);
     const auto [p, list] = evaluate(static_cast<int>(share.size()), share);
-    EXPECT_EQ(p.column_values("fx"), p1.column_values("fx"));
-    EXPECT_EQ(p.column_values("fz"), p1.column_values("fz"));
-    EXPECT_EQ(p.column_values("tx"), p1.column_values("tx"));
-    EXPECT_EQ(p.column_values("tz"), p1.column_values("tz"));
+    EXPECT_EQ(p.fx, p1.fx);
+    EXPECT_EQ(p.fz, p1.fz);
+    EXPECT_EQ(p.tx, p1.tx);
+    EXPECT_EQ(p.tz, p1.tz);
     EXPECT_EQ(list.delta_max, list1.delta_max);
     EXPECT_EQ(list.xi_y, list1.xi_y);
   }

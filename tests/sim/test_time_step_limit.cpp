@@ -49,20 +49,20 @@ Excursion run_pressed_pair(const ContactParams& params, double dt, int steps, do
   const LudingPairLaw law(params, 0.25);
   const double dmax_star = law.delta_max_star;
   System s = make_collision(smallest, params, dt, 0.0, -dmax_star);
-  s.particles().motion[0].vy = tangential_speed;
-  s.particles().motion[1].vy = -tangential_speed;
+  s.particles().vy[0] = tangential_speed;
+  s.particles().vy[1] = -tangential_speed;
   const double delta0 = law.delta_0(dmax_star);
   Excursion e;
   for (int i = 0; i < steps; ++i) {
     s.step();
     const auto& p = s.particles();
-    if (!std::isfinite(p.point[0].x + p.point[1].x + p.motion[0].vx + p.motion[0].vy + p.motion[1].vy)) {
+    if (!std::isfinite(p.x[0] + p.x[1] + p.vx[0] + p.vy[0] + p.vy[1])) {
       e.finite = false;
       break;
     }
     const double delta = 1.0 - distance(s);
     if (delta <= 0.0) e.in_contact = false;
-    e.worst = std::max(e.worst, tangential_speed > 0 ? std::abs(p.motion[0].vy) : std::abs(delta - delta0));
+    e.worst = std::max(e.worst, tangential_speed > 0 ? std::abs(p.vy[0]) : std::abs(delta - delta0));
     if (!e.in_contact) break;
   }
   return e;

@@ -171,9 +171,9 @@ TEST(TwoParticleCollision, BackgroundDampingDecaysFreeMotionExponentially) {
   p.gammab_over_gamma = 0.15;
   const Pair pair{1.0, 1.0};
   System s = make_collision(pair, p, 1e-3, 0.01, 5.0);  // far apart: free flight
-  const double v0 = s.particles().motion[0].vx;
+  const double v0 = s.particles().vx[0];
   const int steps = 2000;
   for (int i = 0; i < steps; ++i) s.step();
   const double rate = p.gamma_b() / pair.m1();
-  EXPECT_NEAR(s.particles().motion[0].vx / v0, std::exp(-rate * steps * 1e-3), 1e-6);
+  EXPECT_NEAR(s.particles().vx[0] / v0, std::exp(-rate * steps * 1e-3), 1e-6);
 }

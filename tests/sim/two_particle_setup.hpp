@@ -19,30 +19,31 @@ inline System make_collision(const Pair& pair, const ContactParams& params, doub
                              double gap = 1e-3, double box = 30.0) {
   Particles p;
   p.resize(2, params.frictional());
-  const double c = 0.5 * box;
-  p.point[0] = {c - pair.a1 - 0.5 * gap, c, c, pair.a1};
-  p.point[1] = {c + pair.a2 + 0.5 * gap, c, c, pair.a2};
+  p.radius = {pair.a1, pair.a2};
   p.set_solid_spheres(pair.density);
+  const double c = 0.5 * box;
+  p.x = {c - pair.a1 - 0.5 * gap, c + pair.a2 + 0.5 * gap};
+  p.y = {c, c};
+  p.z = {c, c};
   // centre of mass at rest
   const double m1 = pair.m1(), m2 = pair.m2();
-  p.motion[0].vx = v0 * m2 / (m1 + m2);
-  p.motion[1].vx = -v0 * m1 / (m1 + m2);
+  p.vx = {v0 * m2 / (m1 + m2), -v0 * m1 / (m1 + m2)};
   p.id = {0, 1};
   return System(std::move(p), box, params, dt, 0.3);
 }
 
 inline double distance(const System& s) {
   const auto& p = s.particles();
-  double dx = p.point[1].x - p.point[0].x;
+  double dx = p.x[1] - p.x[0];
   const double L = s.box().length;
   if (dx > 0.5 * L) dx -= L;
   if (dx < -0.5 * L) dx += L;
-  return std::hypot(dx, p.point[1].y - p.point[0].y, p.point[1].z - p.point[0].z);
+  return std::hypot(dx, p.y[1] - p.y[0], p.z[1] - p.z[0]);
 }
 
 inline double approach_speed(const System& s) {  // > 0 when approaching along x
   const auto& p = s.particles();
-  return p.motion[0].vx - p.motion[1].vx;
+  return p.vx[0] - p.vx[1];
 }
 
 // Contact duration of the linear visco-elastic pair: t_c = pi / omega.
@@ -53,7 +54,7 @@ inline double contact_time(double k, double gamma, double m_r) {
 
 // Runs until the pair has separated (or max_steps); returns the relative speed after.
 inline double collide(System& s, long max_steps, bool* separated = nullptr) {
-  const double contact = s.particles().point[0].radius + s.particles().point[1].radius;
+  const double contact = s.particles().radius[0] + s.particles().radius[1];
   bool touched = false;
   for (long i = 0; i < max_steps; ++i) {
     s.step();
