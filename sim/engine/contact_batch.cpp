@@ -9,6 +9,19 @@ namespace mm::sim {
 
 namespace {
 
+constexpr std::uint32_t kPrefetchAhead = 16;  // entries, about 5 rows
+
+// The per-particle arrays pass 1 prefetches for a neighbour j: read by passes 1 and 2, written
+// by pass 3 (frictional scenes add the last three of each).
+struct NeighbourArrays {
+  const double* read[10];
+  const double* written[6];
+  explicit NeighbourArrays(const Particles& p)
+      : read{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.vx.data(), p.vy.data(), p.vz.data(),
+             p.wx.data(), p.wy.data(), p.wz.data()},
+        written{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()} {}
+};
+
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
 struct LawConstants {
   double gamma_n, k1, k2hat, kc, star_per_a12, k2hat_minus_k1, k1_plus_kc, adhesive_linear;
@@ -194,11 +207,13 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 
 // Pass 1 over list entries [e, e_end), which start in row `row` (start[row] <= e): the touching
 // entries go to the block's contact list, the others to its `gone` list. Returns the number of
-// contacts; `row` is left at the row of the last entry.
-template <bool Friction, bool Plastic>
+// contacts; `row` is left at the row of the last entry. Prefetch: the list has kPrefetchAhead
+// entries after e_end.
+template <bool Friction, bool Plastic, bool Prefetch>
 [[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
                                             const Particles& p, const NeighborList& list, double L,
                                             double half, ContactBatch& __restrict b, std::size_t& gone) {
+  const NeighbourArrays ahead(p);
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
@@ -213,6 +228,12 @@ template <bool Friction, bool Plastic>
     const double xi = x[row], yi = y[row], zi = z[row], ai = radius[row];
     for (std::uint32_t k = e; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
+      if constexpr (Prefetch) {
+        const std::uint32_t next = neighbour[k + kPrefetchAhead];
+        for (int a = 0; a < 4; ++a) __builtin_prefetch(ahead.read[a] + next);  // pass 1's own
+        for (int a = 4; a < (Friction ? 10 : 7); ++a) __builtin_prefetch(ahead.read[a] + j);
+        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(ahead.written[a] + j, 1);
+      }
       const double dx = minimum_image(xi - x[j], L, half);
       const double dy = minimum_image(yi - y[j], L, half);
       const double dz = minimum_image(zi - z[j], L, half);
@@ -430,6 +451,8 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
                          b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
+  const bool prefetch = p.size() >= kPrefetchParticles;
+  const std::size_t entries = list.j.size();
   std::size_t contacts = 0, row = row_begin;
   const std::uint32_t e_end = list.start[row_end];
   for (std::uint32_t e = list.start[row_begin]; e < e_end;) {
@@ -437,7 +460,10 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                                         ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
                                         : e_end;
     std::size_t gone = 0;
-    const std::size_t n = find_contacts<Friction, Plastic>(row, e, block_end, p, list, L, half, b, gone);
+    const std::size_t n =
+        prefetch && block_end + kPrefetchAhead <= entries
+            ? find_contacts<Friction, Plastic, true>(row, e, block_end, p, list, L, half, b, gone)
+            : find_contacts<Friction, Plastic, false>(row, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);

@@ -64,6 +64,13 @@ struct ContactBatch {
   alignas(64) std::uint32_t gone[kEntries];
 };
 
+// From this many particles pass 1 prefetches what the force loop reads and writes of each
+// neighbour (its position and radius some entries ahead; its velocities and force, and with
+// friction spin and torque, for passes 2 and 3): in large systems they come from memory, not
+// from cache. Measured (docs/performance.md, N scan): 1.2-1.5 x faster from N = 5e4 to 1e6;
+// at N = 5e3 the extra instructions would cost more than the misses they hide.
+inline constexpr std::size_t kPrefetchParticles = 20000;
+
 // Rows [row_begin, row_end) of the half list, as force_rows<Friction, Plastic, false, Budget>.
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,

@@ -138,6 +138,16 @@ TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
   omp_set_num_threads(saved);
 }
 
+// Large systems prefetch the neighbours' state in pass 1 (up to the list's last entries): the
+// same forces and history, bit for bit.
+TEST(BatchedLoopPrefetch, ALargeSystemGivesTheOnePassLoopBitForBit) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const System s = worked_state(params, static_cast<std::int64_t>(kPrefetchParticles));
+  ASSERT_GE(s.particles().size(), kPrefetchParticles);
+  expect_same_evaluation(s, true);
+}
+
 // A row longer than a block (ContactBatch::kEntries): one big sphere, first in the numbering,
 // touched by ~300 small ones. Its row runs through three blocks, and scatter carries its sums
 // from one to the next: still the one-pass result, bit for bit.
