@@ -11,14 +11,13 @@ namespace {
 
 constexpr std::uint32_t kPrefetchAhead = 16;  // entries, about 5 rows
 
-// The per-particle arrays pass 1 prefetches for a neighbour j: read by passes 1 and 2, written
-// by pass 3 (frictional scenes add the last three of each).
-struct NeighbourArrays {
-  const double* read[10];
+// The per-particle arrays pass 1 prefetches of a neighbour j for the later passes: read by
+// pass 2, written by pass 3 (frictional scenes add the last three of each).
+struct LaterPassArrays {
+  const double* read[6];
   const double* written[6];
-  explicit NeighbourArrays(const Particles& p)
-      : read{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.vx.data(), p.vy.data(), p.vz.data(),
-             p.wx.data(), p.wy.data(), p.wz.data()},
+  explicit LaterPassArrays(const Particles& p)
+      : read{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data()},
         written{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()} {}
 };
 
@@ -213,7 +212,7 @@ template <bool Friction, bool Plastic, bool Prefetch>
 [[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
                                             const Particles& p, const NeighborList& list, double L,
                                             double half, ContactBatch& __restrict b, std::size_t& gone) {
-  const NeighbourArrays ahead(p);
+  const LaterPassArrays later(p);
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
@@ -229,10 +228,10 @@ template <bool Friction, bool Plastic, bool Prefetch>
     for (std::uint32_t k = e; k < k_end; ++k) {
       const std::uint32_t j = neighbour[k];
       if constexpr (Prefetch) {
-        const std::uint32_t next = neighbour[k + kPrefetchAhead];
-        for (int a = 0; a < 4; ++a) __builtin_prefetch(ahead.read[a] + next);  // pass 1's own
-        for (int a = 4; a < (Friction ? 10 : 7); ++a) __builtin_prefetch(ahead.read[a] + j);
-        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(ahead.written[a] + j, 1);
+        const std::uint32_t next = neighbour[k + kPrefetchAhead];  // pass 1's own, ahead
+        for (const double* a : {x, y, z, radius}) __builtin_prefetch(a + next);
+        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.read[a] + j);
+        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.written[a] + j, 1);
       }
       const double dx = minimum_image(xi - x[j], L, half);
       const double dy = minimum_image(yi - y[j], L, half);

@@ -67,7 +67,7 @@ struct ContactBatch {
 // From this many particles pass 1 prefetches what the force loop reads and writes of each
 // neighbour (its position and radius some entries ahead; its velocities and force, and with
 // friction spin and torque, for passes 2 and 3): in large systems they come from memory, not
-// from cache. Measured (docs/performance.md, N scan): 1.2-1.5 x faster from N = 5e4 to 1e6;
+// from cache. Measured (docs/performance.md, N scan): 1.23-1.40 x faster from N = 5e4 to 1e6;
 // at N = 5e3 the extra instructions would cost more than the misses they hide.
 inline constexpr std::size_t kPrefetchParticles = 20000;
 
