@@ -204,60 +204,55 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   }
 }
 
-// Pass 1 over list entries [e, e_end), which start in row `row` (start[row] <= e): the touching
+// Pass 1 over list entries [e, e_end) (row_of[k]: the row that holds entry k): the touching
 // entries go to the block's contact list, the others to its `gone` list. Returns the number of
-// contacts; `row` is left at the row of the last entry. Prefetch: the list has kPrefetchAhead
-// entries after e_end.
+// contacts. One flat loop over the entries, not rows and then their entries: rows hold ~5
+// entries, and a loop per row cost more than reading each entry's row (docs/performance.md,
+// eighth round: 11-14 % at N >= 5e4). Prefetch: the list has kPrefetchAhead entries after e_end.
 template <bool Friction, bool Plastic, bool Prefetch>
-[[gnu::noinline]] std::size_t find_contacts(std::size_t& row, std::uint32_t e, std::uint32_t e_end,
-                                            const Particles& p, const NeighborList& list, double L,
-                                            double half, ContactBatch& __restrict b, std::size_t& gone) {
+[[gnu::noinline]] std::size_t find_contacts(const std::uint32_t* __restrict row_of, std::uint32_t e,
+                                            std::uint32_t e_end, const Particles& p, const NeighborList& list,
+                                            double L, double half, ContactBatch& __restrict b, std::size_t& gone) {
   const LaterPassArrays later(p);
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
   const double* __restrict radius = p.radius.data();
-  const std::uint32_t* __restrict start = list.start.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
   std::size_t n = 0, m = 0;
-  while (e < e_end) {
-    while (start[row + 1] <= e) ++row;  // past the rows that ended (or were empty)
-    const std::uint32_t k_end = std::min(start[row + 1], e_end);
-    const double xi = x[row], yi = y[row], zi = z[row], ai = radius[row];
-    for (std::uint32_t k = e; k < k_end; ++k) {
-      const std::uint32_t j = neighbour[k];
-      if constexpr (Prefetch) {
-        const std::uint32_t next = neighbour[k + kPrefetchAhead];  // pass 1's own, ahead
-        for (const double* a : {x, y, z, radius}) __builtin_prefetch(a + next);
-        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.read[a] + j);
-        for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.written[a] + j, 1);
-      }
-      const double dx = minimum_image(xi - x[j], L, half);
-      const double dy = minimum_image(yi - y[j], L, half);
-      const double dz = minimum_image(zi - z[j], L, half);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double aj = radius[j];
-      const double rsum = ai + aj;
-      // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
-      // already in registers is stored: pass 2 would have to gather it element by element.
-      b.i[n] = static_cast<std::uint32_t>(row);
-      b.dx[n] = dx;
-      b.dy[n] = dy;
-      b.dz[n] = dz;
-      b.ai[n] = ai;
-      b.aj[n] = aj;
-      b.j[n] = j;
-      const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
-      if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
-        b.k[n] = k;
-        b.gone[m] = k;
-        m += !touching;
-      }
-      if constexpr (Friction) b.sliding_before[n] = sliding[k];
-      n += touching;
+  for (std::uint32_t k = e; k < e_end; ++k) {
+    const std::uint32_t i = row_of[k], j = neighbour[k];
+    if constexpr (Prefetch) {
+      const std::uint32_t next = neighbour[k + kPrefetchAhead];  // pass 1's own, ahead
+      for (const double* a : {x, y, z, radius}) __builtin_prefetch(a + next);
+      for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.read[a] + j);
+      for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.written[a] + j, 1);
     }
-    e = k_end;
+    const double ai = radius[i];
+    const double dx = minimum_image(x[i] - x[j], L, half);
+    const double dy = minimum_image(y[i] - y[j], L, half);
+    const double dz = minimum_image(z[i] - z[j], L, half);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double aj = radius[j];
+    const double rsum = ai + aj;
+    // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
+    // already in registers is stored: pass 2 would have to gather it element by element.
+    b.i[n] = i;
+    b.dx[n] = dx;
+    b.dy[n] = dy;
+    b.dz[n] = dz;
+    b.ai[n] = ai;
+    b.aj[n] = aj;
+    b.j[n] = j;
+    const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
+    if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
+      b.k[n] = k;
+      b.gone[m] = k;
+      m += !touching;
+    }
+    if constexpr (Friction) b.sliding_before[n] = sliding[k];
+    n += touching;
   }
   gone = m;
   return n;
@@ -425,7 +420,7 @@ void forget_history(std::size_t gone, const ContactBatch& b, NeighborList& list)
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,
                         NeighborList& list, const PeriodicCube& box, const ContactParams& params,
-                        double dt, const ForceTarget& out, ThreadSums& sums, ContactBatch& b) {
+                        double dt, const std::uint32_t* row_of, const ForceTarget& out, ThreadSums& sums, ContactBatch& b) {
   const double L = box.length, half = 0.5 * L;
   const LudingPairFactory pair_law(params);
   const LawConstants law{params.gamma_n,
@@ -452,17 +447,17 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
   ScatterState state;
   const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();
-  std::size_t contacts = 0, row = row_begin;
+  std::size_t contacts = 0;
   const std::uint32_t e_end = list.start[row_end];
   for (std::uint32_t e = list.start[row_begin]; e < e_end;) {
     const std::uint32_t block_end = e_end - e > ContactBatch::kEntries
                                         ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
                                         : e_end;
     std::size_t gone = 0;
+    const bool ahead = prefetch && block_end + kPrefetchAhead <= entries;
     const std::size_t n =
-        prefetch && block_end + kPrefetchAhead <= entries
-            ? find_contacts<Friction, Plastic, true>(row, e, block_end, p, list, L, half, b, gone)
-            : find_contacts<Friction, Plastic, false>(row, e, block_end, p, list, L, half, b, gone);
+        ahead ? find_contacts<Friction, Plastic, true>(row_of, e, block_end, p, list, L, half, b, gone)
+              : find_contacts<Friction, Plastic, false>(row_of, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
@@ -481,7 +476,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
 
 #define MM_BATCHED_FORCE_ROWS(F, P, B)                                                             \
   template void batched_force_rows<F, P, B>(std::size_t, std::size_t, const Particles&, NeighborList&, \
-                                            const PeriodicCube&, const ContactParams&, double,     \
+                                            const PeriodicCube&, const ContactParams&, double, const std::uint32_t*, \
                                             const ForceTarget&, ThreadSums&, ContactBatch&);
 MM_BATCHED_FORCE_ROWS(true, true, true)
 MM_BATCHED_FORCE_ROWS(true, true, false)

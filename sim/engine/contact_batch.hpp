@@ -75,6 +75,7 @@ inline constexpr std::size_t kPrefetchParticles = 20000;
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,
                         NeighborList& list, const PeriodicCube& box, const ContactParams& params,
-                        double dt, const ForceTarget& out, ThreadSums& sums, ContactBatch& batch);
+                        double dt, const std::uint32_t* row_of, const ForceTarget& out, ThreadSums& sums,
+                        ContactBatch& batch);
 
 }  // namespace mm::sim

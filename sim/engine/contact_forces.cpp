@@ -215,12 +215,14 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   if (o.records) o.records->clear();
   std::vector<ThreadSums> sums(threads);
   if (ws.batches.size() < static_cast<std::size_t>(threads)) ws.batches.resize(threads);
+  if (!Measure && !o.one_pass) ws.entry_rows.update(list);
   // Ordinary steps take the batched loop; measuring steps (and tests asking for the reference)
   // the one-pass loop, which also writes counts, records and the full virial.
   auto rows = [&](std::size_t begin, std::size_t end, const ForceTarget& out, int t,
                   std::vector<ContactRecord>* records) {
     if (!Measure && !o.one_pass)
-      batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt, out, sums[t],
+      batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt,
+                                                    ws.entry_rows.row.data(), out, sums[t],
                                                     ws.batches[t]);
     else
       force_rows<Friction, Plastic, Measure, Budget>(begin, end, p, list, box, params, o, out, sums[t], records);
@@ -317,6 +319,14 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 }
 
 }  // namespace
+
+void EntryRows::update(const NeighborList& list) {
+  if (revision == list.revision() && row.size() == list.j.size()) return;
+  row.resize(list.j.size());
+  for (std::size_t i = 0; i < list.rows(); ++i)
+    std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
+  revision = list.revision();
+}
 
 bool force_loop_threadable(const NeighborList& list, std::size_t particles) {
   if (particles < kThreadedParticles || list.rows() != particles) return false;

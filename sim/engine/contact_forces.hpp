@@ -73,8 +73,17 @@ struct ForceLoopOptions {
   const std::function<void(std::int64_t begin, std::int64_t end)>* forces_done = nullptr;
 };
 
+// The row of each entry of the half list (row[k] = i for k in [start[i], start[i + 1])), derived
+// once per list: the batched loop's pass 1 runs over entries, not rows.
+struct EntryRows {
+  std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
+  std::vector<std::uint32_t> row;
+  void update(const NeighborList& list);
+};
+
 // Per-thread scratch of the force loop, kept between steps so the loop never allocates.
 struct ForceWorkspace {
+  EntryRows entry_rows;
   ThreadSplit split;                   // which thread adds to each particle first
   std::vector<std::vector<DeferredAdd>> deferred;  // per thread, what it adds after the lower ones
   std::vector<double> damping_power;   // per thread

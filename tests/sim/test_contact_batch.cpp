@@ -148,6 +148,39 @@ TEST(BatchedLoopPrefetch, ALargeSystemGivesTheOnePassLoopBitForBit) {
   expect_same_evaluation(s, true);
 }
 
+// Pass 1 runs over the list's entries with each entry's row, derived once per list and kept in
+// the workspace (EntryRows). A list edited by hand (one entry moved to the row before, the same
+// number of entries) and marked changed must be derived again: a workspace that kept the old
+// rows would put that entry's force on the wrong particle.
+TEST(BatchedLoopEntryRows, AChangedListIsDerivedAgain) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const System s = worked_state(params, 1500);
+  ForceLoopOptions o;
+  o.dt = s.dt();
+  ForceWorkspace ws;
+  Particles p = s.particles();
+  NeighborList list = s.neighbor_list();
+  compute_forces(p, list, s.box(), s.params(), o, ws);  // derives the rows of this list
+  // The first entry of a row (whose neighbour is also above the row before it) in contact
+  // moves to the row before, by one row start.
+  std::size_t row = 1;
+  while (row < list.rows() && !(list.start[row] < list.start[row + 1] && list.delta_max[list.start[row]] > 0.0))
+    ++row;
+  ASSERT_LT(row, list.rows());
+  ++list.start[row];
+  list.mark_changed();
+  Particles reused = s.particles(), fresh = s.particles();
+  NeighborList reused_list = list, fresh_list = list;
+  compute_forces(reused, reused_list, s.box(), s.params(), o, ws);
+  o.one_pass = true;
+  ForceWorkspace other;
+  compute_forces(fresh, fresh_list, s.box(), s.params(), o, other);
+  expect_identical(fresh.fx, reused.fx, "fx");
+  expect_identical(fresh.fy, reused.fy, "fy");
+  expect_identical(fresh.fz, reused.fz, "fz");
+}
+
 // A row longer than a block (ContactBatch::kEntries): one big sphere, first in the numbering,
 // touched by ~300 small ones. Its row runs through three blocks, and scatter carries its sums
 // from one to the next: still the one-pass result, bit for bit.
