@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sim/contact/luding_normal.hpp"
+#include "sim/contact/tangential_spring.hpp"
 
 namespace mm::sim {
 
@@ -21,13 +22,33 @@ struct LaterPassArrays {
         written{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()} {}
 };
 
-// The law's constants, in the form the one-pass loop computes them (same values, bit for bit).
+// The law's constants, in the form the one-pass loop computes them (same values, bit for bit):
+// taken from the same objects it takes them from, the pair law's base and the tangential law.
 struct LawConstants {
   double gamma_n, k1, k2hat, kc, star_per_a12, k2hat_minus_k1, k1_plus_kc, adhesive_linear;
   // Switches as doubles (1 or 0): the vectoriser selects on a double comparison, not on a bool.
   double current_k2;
   double kt, gamma_t, mu_s, mu_d, arm_shift, dt;
   double coulomb_total;
+
+  LawConstants(const ContactParams& params, const LudingPairFactory& pair_law, const TangentialLaw& tangential,
+               double step)
+      : gamma_n(params.gamma_n),
+        k1(pair_law.base.k1),
+        k2hat(pair_law.base.k2hat),
+        kc(pair_law.base.kc),
+        star_per_a12(pair_law.star_per_a12),
+        k2hat_minus_k1(k2hat - k1),
+        k1_plus_kc(k1 + kc),
+        adhesive_linear((k2hat + kc) / (k2hat - k1)),  // LudingPairLaw::delta_max_on_adhesive_branch
+        current_k2(pair_law.base.update == AdhesiveUpdate::current_k2 ? 1.0 : 0.0),
+        kt(tangential.kt),
+        gamma_t(tangential.gamma_t),
+        mu_s(tangential.mu_s),
+        mu_d(tangential.mu_d),
+        arm_shift(params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0),
+        dt(step),
+        coulomb_total(tangential.normal == CoulombNormal::total ? 1.0 : 0.0) {}
 };
 
 // Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's
@@ -423,22 +444,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                         double dt, const std::uint32_t* row_of, const ForceTarget& out, ThreadSums& sums, ContactBatch& b) {
   const double L = box.length, half = 0.5 * L;
   const LudingPairFactory pair_law(params);
-  const LawConstants law{params.gamma_n,
-                         params.k1(),
-                         params.k2hat(),
-                         params.kc(),
-                         pair_law.star_per_a12,
-                         params.k2hat() - params.k1(),
-                         params.k1() + params.kc(),
-                         (params.k2hat() + params.kc()) / (params.k2hat() - params.k1()),
-                         params.adhesive_update == AdhesiveUpdate::current_k2 ? 1.0 : 0.0,
-                         params.kt(),
-                         params.gamma_t(),
-                         params.mu_s,
-                         params.mu_d,
-                         params.tangential_arm == TangentialArm::contact_point ? 0.5 : 0.0,
-                         dt,
-                         params.coulomb_normal == CoulombNormal::total ? 1.0 : 0.0};
+  const LawConstants law(params, pair_law, TangentialLaw(params), dt);
   const LawArrays arrays{b.i, b.j, b.k, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.vx.data(), p.vy.data(),
                          p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
                          list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
