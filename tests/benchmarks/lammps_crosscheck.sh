@@ -10,9 +10,13 @@ work="$(mktemp -d)"; cd "$work"
 cp "$root/tests/data/lammps-bench/init.data" .
 sed "s#../../tests/data/lammps-bench/init.data#$work/init.data#; s/observables_every = 500/observables_every = 2000/" \
   "$root/data/scenes/lammps-bench.toml" > bench.toml
+# The one-thread runs of both programs on the same (last) CPU: the vCPUs of these machines
+# differ by up to 1.3 x, and an unpinned run lands on either (docs/performance.md, eighth round).
+pin=()
+if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); fi
 for r in $(seq "$repeats"); do
-  /usr/bin/time -f "%e" -o lmp_granhooke_$r.time lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
-  OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
+  /usr/bin/time -f "%e" -o lmp_granhooke_$r.time "${pin[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
+  OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
   OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
 done
 lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
