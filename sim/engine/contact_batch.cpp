@@ -229,7 +229,8 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
 // entries go to the block's contact list, the others to its `gone` list. Returns the number of
 // contacts. One flat loop over the entries, not rows and then their entries: rows hold ~5
 // entries, and a loop per row cost more than reading each entry's row (docs/performance.md,
-// eighth round: 11-14 % at N >= 5e4). Prefetch: the list has kPrefetchAhead entries after e_end.
+// eighth round: 1.17-1.24 x at N = 2e4-2e5, 1.02-1.04 x at 5e3 and 1e6, 0.97 x at 1e3). The list
+// has kPrefetchAhead entries after e_end (Prefetch).
 template <bool Friction, bool Plastic, bool Prefetch>
 [[gnu::noinline]] std::size_t find_contacts(const std::uint32_t* __restrict row_of, std::uint32_t e,
                                             std::uint32_t e_end, const Particles& p, const NeighborList& list,

@@ -81,9 +81,10 @@ struct EntryRows {
   void update(const NeighborList& list);
 };
 
-// Per-thread scratch of the force loop, kept between steps so the loop never allocates.
+// Scratch of the force loop (per thread, and what is derived from the list), kept between steps
+// so the loop never allocates.
 struct ForceWorkspace {
-  EntryRows entry_rows;
+  EntryRows entry_rows;                // shared by the threads
   ThreadSplit split;                   // which thread adds to each particle first
   std::vector<std::vector<DeferredAdd>> deferred;  // per thread, what it adds after the lower ones
   std::vector<double> damping_power;   // per thread

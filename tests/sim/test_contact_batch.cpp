@@ -162,8 +162,8 @@ TEST(BatchedLoopEntryRows, AChangedListIsDerivedAgain) {
   Particles p = s.particles();
   NeighborList list = s.neighbor_list();
   compute_forces(p, list, s.box(), s.params(), o, ws);  // derives the rows of this list
-  // The first entry of a row (whose neighbour is also above the row before it) in contact
-  // moves to the row before, by one row start.
+  // The first entry of a row, in contact, moves to the row before (its neighbour is above both
+  // rows): the row's start moves on by one.
   std::size_t row = 1;
   while (row < list.rows() && !(list.start[row] < list.start[row + 1] && list.delta_max[list.start[row]] > 0.0))
     ++row;
