@@ -5,6 +5,7 @@
 
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
+#include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
 
@@ -54,63 +55,56 @@ struct LawConstants {
 // Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's
 // arrays. Plain pointers, not the block: GCC does not vectorise the loop through the struct.
 struct LawArrays {
-  const std::uint32_t *i, *j, *k;
+  const std::uint64_t *i, *j, *k;
   const double *dx, *dy, *dz, *ai, *aj, *sliding_before;
   const double *vx, *vy, *vz, *wx, *wy, *wz;
   const double *delta_max_before, *xi_x_before, *xi_y_before, *xi_z_before;
   double *fx, *fy, *fz, *ti_x, *ti_y, *ti_z, *tj_x, *tj_y, *tj_z, *delta, *delta_max, *xi_x, *xi_y, *xi_z, *sliding;
-  double *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
+  double *f_normal, *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
 };
 
-// Pass 2. Every branch of the one-pass loop is a select here, with the same arithmetic on each
-// side, so the compiler runs 4 (AVX2) or 8 (AVX-512) contacts per instruction. Cloned for those
-// instruction sets and dispatched at load time: the default build runs anywhere.
+// Pass 2, in three stages over the block, each a loop of its own: the normal force, the
+// tangential velocity with the spring turned into the tangent plane, and the Coulomb test with
+// the outputs. Each stage has one chain of square root and division; in one loop a vector of
+// contacts held ~1300 instructions, more than the core keeps in flight, so the three chains ran
+// one after the other (docs/performance.md, ninth round). Every branch of the one-pass loop is a
+// select here, with the same arithmetic on each side, so the compiler runs 8 (AVX-512) or 4
+// (AVX2) contacts per instruction; the indices are 64-bit so that AVX-512 takes 8 contacts per
+// vector, not 16 in pairs of registers that spill. Cloned for those instruction sets and
+// dispatched at load time: the default build runs anywhere.
+//
+// Between the stages, arrays that the last stage writes carry the intermediate values (the block
+// stays in L1): fx/fy/fz the normal, tj the velocity difference v_i - v_j, ti the tangential
+// velocity, xi the spring before the Coulomb test, f_normal the normal force.
 template <bool Friction, bool Plastic, bool Budget>
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
-  const std::uint32_t* __restrict I = a.i;
-  const std::uint32_t* __restrict J = a.j;
-  const std::uint32_t* __restrict K = a.k;
+MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const LawArrays& a) {
+  const std::uint64_t* __restrict I = a.i;
+  const std::uint64_t* __restrict J = a.j;
+  const std::uint64_t* __restrict K = a.k;
   const double* __restrict DX = a.dx;
   const double* __restrict DY = a.dy;
   const double* __restrict DZ = a.dz;
   const double* __restrict AI = a.ai;
   const double* __restrict AJ = a.aj;
-  const double* __restrict SL0 = a.sliding_before;
   const double* __restrict vx = a.vx;
   const double* __restrict vy = a.vy;
   const double* __restrict vz = a.vz;
-  const double* __restrict wx = a.wx;
-  const double* __restrict wy = a.wy;
-  const double* __restrict wz = a.wz;
   const double* __restrict DM0 = a.delta_max_before;
-  const double* __restrict XI0x = a.xi_x_before;
-  const double* __restrict XI0y = a.xi_y_before;
-  const double* __restrict XI0z = a.xi_z_before;
   double* __restrict FX = a.fx;
   double* __restrict FY = a.fy;
   double* __restrict FZ = a.fz;
-  double* __restrict TIx = a.ti_x;
-  double* __restrict TIy = a.ti_y;
-  double* __restrict TIz = a.ti_z;
-  double* __restrict TJx = a.tj_x;
-  double* __restrict TJy = a.tj_y;
-  double* __restrict TJz = a.tj_z;
+  double* __restrict DVX = a.tj_x;
+  double* __restrict DVY = a.tj_y;
+  double* __restrict DVZ = a.tj_z;
+  double* __restrict FN = a.f_normal;
   double* __restrict DELTA = a.delta;
   double* __restrict DM = a.delta_max;
-  double* __restrict XIx = a.xi_x;
-  double* __restrict XIy = a.xi_y;
-  double* __restrict XIz = a.xi_z;
-  double* __restrict SL = a.sliding;
   double* __restrict DASH_N = a.dashpot_n;
-  double* __restrict DASH_T = a.dashpot_t;
   double* __restrict VISC = a.viscous;
-  double* __restrict SLIP = a.slip;
   double* __restrict VIR = a.virial;
-
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
-    const std::uint32_t i = I[q], j = J[q];
+    const std::uint64_t i = I[q], j = J[q];
     const double dx = DX[q], dy = DY[q], dz = DZ[q];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv_r = 1.0 / r;
@@ -150,78 +144,172 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
       DASH_N[q] = c.gamma_n * vn * vn;
       VISC[q] = c.gamma_n * vn * r;
     }
-    double fx = f_n * nx, fy = f_n * ny, fz = f_n * nz;
-    if constexpr (Friction) {
-      const double vi_arm = ai - c.arm_shift * delta, vj_arm = aj - c.arm_shift * delta;
-      const double ax = vi_arm * wx[i] + vj_arm * wx[j];
-      const double ay = vi_arm * wy[i] + vj_arm * wy[j];
-      const double az = vi_arm * wz[i] + vj_arm * wz[j];
-      const double rx = dvx - (ay * nz - az * ny);
-      const double ry = dvy - (az * nx - ax * nz);
-      const double rz = dvz - (ax * ny - ay * nx);
-      const double rn = rx * nx + ry * ny + rz * nz;
-      const double vtx = rx - rn * nx, vty = ry - rn * ny, vtz = rz - rn * nz;
-      // Spring rotated into the tangent plane at its old length (rotate_into_tangent_plane).
-      const std::uint32_t k = K[q];
-      const double sx = XI0x[k], sy = XI0y[k], sz = XI0z[k];
-      const double before2 = sx * sx + sy * sy + sz * sz;
-      const double sn = sx * nx + sy * ny + sz * nz;
-      const double px = sx - sn * nx, py = sy - sn * ny, pz = sz - sn * nz;
-      const double after2 = px * px + py * py + pz * pz;
-      const double scale = after2 > 0.0 ? std::sqrt(before2 / after2) : 1.0;
-      const bool keep = before2 == 0.0;
-      const bool rescale = after2 > 0.0;
-      double ex = keep ? sx : (rescale ? px * scale : px);
-      double ey = keep ? sy : (rescale ? py * scale : py);
-      double ez = keep ? sz : (rescale ? pz * scale : pz);
-      ex = ex + vtx * c.dt;
-      ey = ey + vty * c.dt;
-      ez = ez + vtz * c.dt;
-      // Trial force and the Coulomb test (tangential_force).
-      double tx = -c.kt * ex - c.gamma_t * vtx;
-      double ty = -c.kt * ey - c.gamma_t * vty;
-      double tz = -c.kt * ez - c.gamma_t * vtz;
-      const double repulsive = f_n + c.kc * delta;
-      const double limit_normal = c.coulomb_total != 0.0 ? std::fabs(f_n) : (repulsive > 0.0 ? repulsive : 0.0);
-      const double f2 = tx * tx + ty * ty + tz * tz;
-      const double was_sliding = SL0[q];  // 0 or 1, copied by pass 1: the vectoriser takes no byte gathers
-      const double limit = (was_sliding != 0.0 ? c.mu_d : c.mu_s) * limit_normal;
-      const bool slides = f2 > limit * limit;
-      const double s = c.mu_d * limit_normal / std::sqrt(f2);
-      const double gx = tx * s, gy = ty * s, gz = tz * s;
-      const double trial2 = ex * ex + ey * ey + ez * ez;
-      const double hx = -(gx + c.gamma_t * vtx) / c.kt;
-      const double hy = -(gy + c.gamma_t * vty) / c.kt;
-      const double hz = -(gz + c.gamma_t * vtz) / c.kt;
-      if constexpr (Budget) {
-        SLIP[q] = slides ? 0.5 * c.kt * (trial2 - (hx * hx + hy * hy + hz * hz)) : 0.0;
-        DASH_T[q] = c.gamma_t * (vtx * vtx + vty * vty + vtz * vtz);
-      }
-      tx = slides ? gx : tx;
-      ty = slides ? gy : ty;
-      tz = slides ? gz : tz;
-      XIx[q] = slides ? hx : ex;
-      XIy[q] = slides ? hy : ey;
-      XIz[q] = slides ? hz : ez;
-      SL[q] = slides ? 1.0 : 0.0;
-      fx += tx;
-      fy += ty;
-      fz += tz;
-      // Torques about each centre: both contact arms point against the tangential force.
-      const double nxf_x = ny * tz - nz * ty, nxf_y = nz * tx - nx * tz, nxf_z = nx * ty - ny * tx;
-      const double li = ai - 0.5 * delta, lj = aj - 0.5 * delta;
-      TIx[q] = li * nxf_x;
-      TIy[q] = li * nxf_y;
-      TIz[q] = li * nxf_z;
-      TJx[q] = lj * nxf_x;
-      TJy[q] = lj * nxf_y;
-      TJz[q] = lj * nxf_z;
+    if constexpr (Friction) {  // the later stages finish the contact
+      FX[q] = nx;
+      FY[q] = ny;
+      FZ[q] = nz;
+      DVX[q] = dvx;
+      DVY[q] = dvy;
+      DVZ[q] = dvz;
+      FN[q] = f_n;
+      DELTA[q] = delta;
+    } else {
+      const double fx = f_n * nx, fy = f_n * ny, fz = f_n * nz;
+      FX[q] = fx;
+      FY[q] = fy;
+      FZ[q] = fz;
+      if constexpr (Plastic && Budget) DELTA[q] = delta;  // only pass 3's plastic dissipation reads it
+      VIR[q] = fx * dx + fy * dy + fz * dz;
     }
+  }
+}
+
+// The relative tangential velocity at the contact, and the spring turned into the tangent plane
+// at its old length (rotate_into_tangent_plane) and stretched by v_t dt.
+MM_SIMD_CLONES void tangential_stage(std::size_t n, const LawConstants& c, const LawArrays& a) {
+  const std::uint64_t* __restrict I = a.i;
+  const std::uint64_t* __restrict J = a.j;
+  const std::uint64_t* __restrict K = a.k;
+  const double* __restrict AI = a.ai;
+  const double* __restrict AJ = a.aj;
+  const double* __restrict wx = a.wx;
+  const double* __restrict wy = a.wy;
+  const double* __restrict wz = a.wz;
+  const double* __restrict XI0x = a.xi_x_before;
+  const double* __restrict XI0y = a.xi_y_before;
+  const double* __restrict XI0z = a.xi_z_before;
+  const double* __restrict NX = a.fx;
+  const double* __restrict NY = a.fy;
+  const double* __restrict NZ = a.fz;
+  const double* __restrict DVX = a.tj_x;
+  const double* __restrict DVY = a.tj_y;
+  const double* __restrict DVZ = a.tj_z;
+  const double* __restrict DELTA = a.delta;
+  double* __restrict VTX = a.ti_x;
+  double* __restrict VTY = a.ti_y;
+  double* __restrict VTZ = a.ti_z;
+  double* __restrict EX = a.xi_x;
+  double* __restrict EY = a.xi_y;
+  double* __restrict EZ = a.xi_z;
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::uint64_t i = I[q], j = J[q];
+    const double nx = NX[q], ny = NY[q], nz = NZ[q];
+    const double dvx = DVX[q], dvy = DVY[q], dvz = DVZ[q];
+    const double ai = AI[q], aj = AJ[q], delta = DELTA[q];
+    const double vi_arm = ai - c.arm_shift * delta, vj_arm = aj - c.arm_shift * delta;
+    const double ax = vi_arm * wx[i] + vj_arm * wx[j];
+    const double ay = vi_arm * wy[i] + vj_arm * wy[j];
+    const double az = vi_arm * wz[i] + vj_arm * wz[j];
+    const double rx = dvx - (ay * nz - az * ny);
+    const double ry = dvy - (az * nx - ax * nz);
+    const double rz = dvz - (ax * ny - ay * nx);
+    const double rn = rx * nx + ry * ny + rz * nz;
+    const double vtx = rx - rn * nx, vty = ry - rn * ny, vtz = rz - rn * nz;
+    const std::uint64_t k = K[q];
+    const double sx = XI0x[k], sy = XI0y[k], sz = XI0z[k];
+    const double before2 = sx * sx + sy * sy + sz * sz;
+    const double sn = sx * nx + sy * ny + sz * nz;
+    const double px = sx - sn * nx, py = sy - sn * ny, pz = sz - sn * nz;
+    const double after2 = px * px + py * py + pz * pz;
+    const double scale = after2 > 0.0 ? std::sqrt(before2 / after2) : 1.0;
+    const bool keep = before2 == 0.0;
+    const bool rescale = after2 > 0.0;
+    const double ex = keep ? sx : (rescale ? px * scale : px);
+    const double ey = keep ? sy : (rescale ? py * scale : py);
+    const double ez = keep ? sz : (rescale ? pz * scale : pz);
+    VTX[q] = vtx;
+    VTY[q] = vty;
+    VTZ[q] = vtz;
+    EX[q] = ex + vtx * c.dt;
+    EY[q] = ey + vty * c.dt;
+    EZ[q] = ez + vtz * c.dt;
+  }
+}
+
+// The trial force and the Coulomb test (tangential_force), then the contact's force, torques,
+// spring, state and energy terms.
+template <bool Budget>
+MM_SIMD_CLONES void coulomb_stage(std::size_t n, const LawConstants& c, const LawArrays& a) {
+  const double* __restrict DX = a.dx;
+  const double* __restrict DY = a.dy;
+  const double* __restrict DZ = a.dz;
+  const double* __restrict AI = a.ai;
+  const double* __restrict AJ = a.aj;
+  const double* __restrict SL0 = a.sliding_before;
+  const double* __restrict FN = a.f_normal;
+  const double* __restrict DELTA = a.delta;
+  double* __restrict FX = a.fx;  // in: the normal; out: the force
+  double* __restrict FY = a.fy;
+  double* __restrict FZ = a.fz;
+  double* __restrict TIx = a.ti_x;  // in: the tangential velocity; out: the torque on i
+  double* __restrict TIy = a.ti_y;
+  double* __restrict TIz = a.ti_z;
+  double* __restrict TJx = a.tj_x;
+  double* __restrict TJy = a.tj_y;
+  double* __restrict TJz = a.tj_z;
+  double* __restrict XIx = a.xi_x;  // in: the trial spring; out: the spring
+  double* __restrict XIy = a.xi_y;
+  double* __restrict XIz = a.xi_z;
+  double* __restrict SL = a.sliding;
+  double* __restrict DASH_T = a.dashpot_t;
+  double* __restrict SLIP = a.slip;
+  double* __restrict VIR = a.virial;
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const double nx = FX[q], ny = FY[q], nz = FZ[q];
+    const double vtx = TIx[q], vty = TIy[q], vtz = TIz[q];
+    const double ex = XIx[q], ey = XIy[q], ez = XIz[q];
+    const double f_n = FN[q], delta = DELTA[q];
+    double tx = -c.kt * ex - c.gamma_t * vtx;
+    double ty = -c.kt * ey - c.gamma_t * vty;
+    double tz = -c.kt * ez - c.gamma_t * vtz;
+    const double repulsive = f_n + c.kc * delta;
+    const double limit_normal = c.coulomb_total != 0.0 ? std::fabs(f_n) : (repulsive > 0.0 ? repulsive : 0.0);
+    const double f2 = tx * tx + ty * ty + tz * tz;
+    const double was_sliding = SL0[q];  // 0 or 1, copied by pass 1: the vectoriser takes no byte gathers
+    const double limit = (was_sliding != 0.0 ? c.mu_d : c.mu_s) * limit_normal;
+    const bool slides = f2 > limit * limit;
+    const double s = c.mu_d * limit_normal / std::sqrt(f2);
+    const double gx = tx * s, gy = ty * s, gz = tz * s;
+    const double trial2 = ex * ex + ey * ey + ez * ez;
+    const double hx = -(gx + c.gamma_t * vtx) / c.kt;
+    const double hy = -(gy + c.gamma_t * vty) / c.kt;
+    const double hz = -(gz + c.gamma_t * vtz) / c.kt;
+    if constexpr (Budget) {
+      SLIP[q] = slides ? 0.5 * c.kt * (trial2 - (hx * hx + hy * hy + hz * hz)) : 0.0;
+      DASH_T[q] = c.gamma_t * (vtx * vtx + vty * vty + vtz * vtz);
+    }
+    tx = slides ? gx : tx;
+    ty = slides ? gy : ty;
+    tz = slides ? gz : tz;
+    XIx[q] = slides ? hx : ex;
+    XIy[q] = slides ? hy : ey;
+    XIz[q] = slides ? hz : ez;
+    SL[q] = slides ? 1.0 : 0.0;
+    const double fx = f_n * nx + tx, fy = f_n * ny + ty, fz = f_n * nz + tz;
+    // Torques about each centre: both contact arms point against the tangential force.
+    const double nxf_x = ny * tz - nz * ty, nxf_y = nz * tx - nx * tz, nxf_z = nx * ty - ny * tx;
+    const double li = AI[q] - 0.5 * delta, lj = AJ[q] - 0.5 * delta;
+    TIx[q] = li * nxf_x;
+    TIy[q] = li * nxf_y;
+    TIz[q] = li * nxf_z;
+    TJx[q] = lj * nxf_x;
+    TJy[q] = lj * nxf_y;
+    TJz[q] = lj * nxf_z;
     FX[q] = fx;
     FY[q] = fy;
     FZ[q] = fz;
-    if constexpr (Plastic && Budget) DELTA[q] = delta;  // only pass 3's plastic dissipation reads it
-    VIR[q] = fx * dx + fy * dy + fz * dz;
+    VIR[q] = fx * DX[q] + fy * DY[q] + fz * DZ[q];
+  }
+}
+
+template <bool Friction, bool Plastic, bool Budget>
+void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
+  normal_stage<Friction, Plastic, Budget>(n, c, a);
+  if constexpr (Friction) {
+    tangential_stage(n, c, a);
+    coulomb_stage<Budget>(n, c, a);
   }
 }
 
@@ -352,7 +440,7 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
   double fxi = s.fxi, fyi = s.fyi, fzi = s.fzi, txi = s.txi, tyi = s.tyi, tzi = s.tzi;
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t i = b.i[q];
-    const std::uint32_t j = b.j[q], k = b.k[q];
+    const std::uint64_t j = b.j[q], k = b.k[q];
     if (i != current) {
       if (Defers && out.defers(current)) {
         out.defer<Friction>(current, fxi, fyi, fzi, txi, tyi, tzi);
@@ -450,7 +538,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
                          list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
-                         b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
+                         b.f_normal, b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
   const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();

@@ -5,6 +5,7 @@
 //               that came or went), the others to a list whose history is cleared;
 //   2. law:     the contact law of the block's contacts, lane by lane (SIMD, no branch: every
 //               case of the law is computed and the right one selected), into per-contact arrays;
+//               with friction in three stages (normal, tangential velocity and spring, Coulomb);
 //   3. scatter: forces, torques, history and the energy sums, serially in list order.
 // Same arithmetic, same order of every sum as the one-pass loop that measuring steps still use
 // (force_rows in contact_forces.cpp): the two give bit-identical forces, history and sums
@@ -24,15 +25,16 @@ namespace mm::sim {
 // One thread's per-contact scratch for a block of kEntries list entries, kept between steps (no
 // allocation in the loop). Fixed arrays in one object, not vectors: every access is then one base
 // register plus a constant offset, where ~30 separate pointers spilled to the stack and were
-// reloaded at each contact. 128 entries (28 KB) keep the block in L1 from pass 1 to pass 3.
+// reloaded at each contact. 128 entries (32 KB) keep the block in L1 from pass 1 to pass 3.
 // A block is a run of list entries, whatever the rows: a row may start in one block and end in
 // the next (pass 3 carries the row's sums over), so no row is too long for it.
 struct ContactBatch {
   static constexpr std::size_t kEntries = 128;
-  // pass 1 -> 2: the contacts of the block
-  alignas(64) std::uint32_t i[kEntries];
-  alignas(64) std::uint32_t j[kEntries];
-  alignas(64) std::uint32_t k[kEntries];
+  // pass 1 -> 2: the contacts of the block (64-bit indices: the law then vectorises 8 contacts
+  // per AVX-512 register, where 32-bit ones made it take 16 in pairs of registers that spilled)
+  alignas(64) std::uint64_t i[kEntries];
+  alignas(64) std::uint64_t j[kEntries];
+  alignas(64) std::uint64_t k[kEntries];
   alignas(64) double dx[kEntries];  // branch vector x_i - x_j ...
   alignas(64) double dy[kEntries];
   alignas(64) double dz[kEntries];
@@ -55,6 +57,7 @@ struct ContactBatch {
   alignas(64) double xi_y[kEntries];
   alignas(64) double xi_z[kEntries];
   alignas(64) double sliding[kEntries];
+  alignas(64) double f_normal[kEntries];  // between the law's stages (contact_batch.cpp)
   alignas(64) double dashpot_n[kEntries];
   alignas(64) double dashpot_t[kEntries];
   alignas(64) double viscous[kEntries];
