@@ -5,8 +5,8 @@
 #include <cmath>
 #include <omp.h>
 
+#include "sim/engine/cell_scan.hpp"
 #include "sim/engine/huge_pages.hpp"
-#include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
 
@@ -158,44 +158,26 @@ namespace {
 struct CellView {
   const double *x, *y, *z, *radius;
   const int* cell_xyz;
-  const std::uint32_t *cell_start, *index;
-  const double *bx, *by, *bz, *br;
-  double L, skin;
+  const std::uint32_t* cell_start;
+  BinnedMembers members;
+  double skin;
   int nc;
 };
 
 // Rows [begin, end) into `out`, row after row, each sorted; counts[a + 1] gets row a's length.
-// Cloned for AVX-512/AVX2: the distance test's selects become blends and masks, not branches.
-MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::size_t end,
-                                    std::vector<std::uint32_t>& out, std::uint32_t* counts) {
-  const double L = v.L, half = 0.5 * L, skin = v.skin;
+template <bool Avx512>
+void collect_rows_of(const CellView& v, std::size_t begin, std::size_t end, std::vector<std::uint32_t>& out,
+                     std::uint32_t* counts) {
   const int nc = v.nc;
   const std::uint32_t* __restrict cell_start = v.cell_start;
-  const std::uint32_t* __restrict index = v.index;
-  const double* __restrict bx = v.bx;
-  const double* __restrict by = v.by;
-  const double* __restrict bz = v.bz;
-  const double* __restrict br = v.br;
   std::vector<std::uint32_t> row(64);
-  // Candidates of one range of binned members, branch-free: every member is written, and kept
-  // (m advances) only if it is a neighbour.
-  auto scan = [&](std::size_t a, double xa, double ya, double za, double ra, std::uint32_t q_begin,
-                  std::uint32_t q_end, std::size_t m) {
-    if (row.size() < m + (q_end - q_begin)) row.resize(2 * (m + q_end - q_begin));
-    std::uint32_t* __restrict r = row.data();
-    for (std::uint32_t q = q_begin; q < q_end; ++q) {
-      const double ddx = minimum_image(xa - bx[q], L, half);
-      const double ddy = minimum_image(ya - by[q], L, half);
-      const double ddz = minimum_image(za - bz[q], L, half);
-      const double cut = ra + br[q];
-      const std::uint32_t b = index[q];
-      r[m] = b;
-      m += static_cast<std::size_t>((b > a) & (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut));
-    }
-    return m;
+  auto scan = [&](const ScanQuery& q, std::uint32_t q_begin, std::uint32_t q_end, std::size_t m) {
+    if (row.size() < m + (q_end - q_begin) + 7) row.resize(2 * (m + q_end - q_begin) + 7);
+    return Avx512 ? scan_members_avx512(q, v.members, q_begin, q_end, row.data(), m)
+                  : scan_members_scalar(q, v.members, q_begin, q_end, row.data(), m);
   };
   for (std::size_t a = begin; a < end; ++a) {
-    const double xa = v.x[a], ya = v.y[a], za = v.z[a], ra = v.radius[a] + skin;
+    const ScanQuery q{static_cast<std::uint32_t>(a), v.x[a], v.y[a], v.z[a], v.radius[a] + v.skin};
     const int cx = v.cell_xyz[3 * a], cy = v.cell_xyz[3 * a + 1], cz = v.cell_xyz[3 * a + 2];
     std::size_t m = 0;
     // The three cells along x of each (y, z) neighbour row are adjacent in the binned arrays:
@@ -207,13 +189,13 @@ MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::s
         const int iy = (cy + dy + nc) % nc;
         const std::size_t base = (static_cast<std::size_t>(iz) * nc + iy) * nc;
         if (cx > 0 && cx < nc - 1) {
-          m = scan(a, xa, ya, za, ra, cell_start[base + cx - 1], cell_start[base + cx + 2], m);
+          m = scan(q, cell_start[base + cx - 1], cell_start[base + cx + 2], m);
         } else if (cx == 0) {
-          m = scan(a, xa, ya, za, ra, cell_start[base], cell_start[base + 2], m);
-          m = scan(a, xa, ya, za, ra, cell_start[base + nc - 1], cell_start[base + nc], m);
+          m = scan(q, cell_start[base], cell_start[base + 2], m);
+          m = scan(q, cell_start[base + nc - 1], cell_start[base + nc], m);
         } else {
-          m = scan(a, xa, ya, za, ra, cell_start[base + nc - 2], cell_start[base + nc], m);
-          m = scan(a, xa, ya, za, ra, cell_start[base], cell_start[base + 1], m);
+          m = scan(q, cell_start[base + nc - 2], cell_start[base + nc], m);
+          m = scan(q, cell_start[base], cell_start[base + 1], m);
         }
       }
     }
@@ -227,10 +209,12 @@ MM_SIMD_CLONES void collect_rows_of(const CellView& v, std::size_t begin, std::s
 
 void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
                                 std::size_t end, std::vector<std::uint32_t>& out) {
-  const CellView view{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), cell_xyz_.data(),
-                      cell_start_.data(), binned_index_.data(), binned_x_.data(), binned_y_.data(),
-                      binned_z_.data(), binned_radius_.data(), box.length, skin_, nc};
-  collect_rows_of(view, begin, end, out, start.data());
+  const BinnedMembers members{binned_x_.data(), binned_y_.data(), binned_z_.data(), binned_radius_.data(),
+                              binned_index_.data(), box.length, 0.5 * box.length};
+  const CellView view{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), cell_xyz_.data(), cell_start_.data(),
+                      members, skin_, nc};
+  if (cpu_has_avx512_scan()) collect_rows_of<true>(view, begin, end, out, start.data());
+  else collect_rows_of<false>(view, begin, end, out, start.data());
 }
 
 
