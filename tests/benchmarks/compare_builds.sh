@@ -4,7 +4,8 @@
 # every build in every spell), then the median and minimum ns per particle-step per case.
 # Example: tests/benchmarks/compare_builds.sh 3 'BM_Step/N:(5000|200000)/friction:1/plastic:1/sorted:1' \
 #            /tmp/old/bench_force_loop build/tests/benchmarks/bench_force_loop
-# MIN_TIME (seconds per case, default 1) sets --benchmark_min_time.
+# MIN_TIME (seconds per case, default 1) sets --benchmark_min_time; CPU (default 1) the CPU it pins
+# to (the two vCPUs here differ in speed by up to 1.4 x, and which one is slower changes).
 set -euo pipefail
 [ $# -ge 3 ] || { sed -n 2,7p "$0"; exit 2; }
 rounds=$1 filter=$2
@@ -13,7 +14,7 @@ out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for _ in $(seq "$rounds"); do
   for b in "$@"; do
-    taskset -c 1 "$b" --benchmark_filter="$filter" --benchmark_min_time="${MIN_TIME:-1}" 2>/dev/null |
+    taskset -c "${CPU:-1}" "$b" --benchmark_filter="$filter" --benchmark_min_time="${MIN_TIME:-1}" 2>/dev/null |
       awk -v b="$b" '/^BM_/ {for (i = 1; i <= NF; i++) if ($i ~ /^per_particle_step=/) {split($i, a, "="); sub("ns", "", a[2]); print b, $1, a[2]}}' >> "$out"
   done
 done
