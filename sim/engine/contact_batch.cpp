@@ -65,9 +65,9 @@ struct LawArrays {
 
 // Pass 2, in three stages over the block, each a loop of its own: the normal force, the
 // tangential velocity with the spring turned into the tangent plane, and the Coulomb test with
-// the outputs. Each stage has one chain of square root and division; in one loop a vector of
-// contacts held ~1300 instructions, more than the core keeps in flight, so the three chains ran
-// one after the other (docs/performance.md, ninth round). Every branch of the one-pass loop is a
+// the outputs. Each stage has one chain of square root and division; in one loop an iteration
+// (16 contacts) held ~1200 instructions, more than the core keeps in flight, so the three chains
+// ran one after the other (docs/performance.md, ninth round). Every branch of the one-pass loop is a
 // select here, with the same arithmetic on each side, so the compiler runs 8 (AVX-512) or 4
 // (AVX2) contacts per instruction; the indices are 64-bit so that AVX-512 takes 8 contacts per
 // vector, not 16 in pairs of registers that spill. Cloned for those instruction sets and

@@ -25,7 +25,7 @@ namespace mm::sim {
 // One thread's per-contact scratch for a block of kEntries list entries, kept between steps (no
 // allocation in the loop). Fixed arrays in one object, not vectors: every access is then one base
 // register plus a constant offset, where ~30 separate pointers spilled to the stack and were
-// reloaded at each contact. 128 entries (32 KB) keep the block in L1 from pass 1 to pass 3.
+// reloaded at each contact. 128 entries (31 KB) keep the block in L1 from pass 1 to pass 3.
 // A block is a run of list entries, whatever the rows: a row may start in one block and end in
 // the next (pass 3 carries the row's sums over), so no row is too long for it.
 struct ContactBatch {
