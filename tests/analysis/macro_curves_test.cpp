@@ -103,6 +103,10 @@ contacts = true
                             (dir_ / "run").string() + " --quiet > /dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    if (!test::keep_test_files()) std::filesystem::remove_all(dir_, ec);
+  }
   static std::filesystem::path dir_;
 };
 std::filesystem::path OurTrajectory::dir_;

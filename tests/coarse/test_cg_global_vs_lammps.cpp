@@ -13,15 +13,12 @@ namespace mm::coarse {
 namespace {
 
 TEST(CgGlobalVsLammps, ProgramPrintsLammpsPressureTensor) {
-  const auto dir = mm::test::temp_path("mm_cg_global_lammps");
-  std::filesystem::create_directories(dir);
+  const mm::test::TempDir dir("mm_cg_global_lammps");
   const std::string log = (dir / "out.txt").string();
   const std::string cmd = fmt::format(
       "{} cg {} --contacts {} --columns lammps-granular --global --frames 0 --out {} > {} 2>&1",
       MM_BINARY, test::data("lammps/atoms.dump"), test::data("lammps/contacts.dump"),
       (dir / "fields.h5").string(), log);
-  std::filesystem::remove(dir / "fields.h5");
-  std::filesystem::remove(dir / "fields.xdmf");
   ASSERT_EQ(std::system(cmd.c_str()), 0) << test::slurp(log);
   // the three matrix lines after "box average"
   std::istringstream in(test::slurp(log));

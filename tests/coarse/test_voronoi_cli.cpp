@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../common/temp_path.hpp"
 #include "coarse/io/h5md_writer.hpp"
 #include "coarse/voronoi/power_cells.hpp"
 #include "coarse/voronoi/sphere_text_reader.hpp"
@@ -14,9 +15,9 @@
 namespace mm::coarse {
 namespace {
 
+// One folder for the whole test program, removed when it exits.
 std::filesystem::path scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / fmt::format("mm_voronoi_cli_{}", ::getpid());
-  std::filesystem::create_directories(dir);
+  static const mm::test::TempDir dir("mm_voronoi_cli");
   return dir / name;
 }
 

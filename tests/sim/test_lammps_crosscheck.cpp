@@ -51,8 +51,7 @@ TEST(LammpsCrossCheck, PressureHistoryOfTheBenchmarkSqueezeAgreesWithLammps) {
   scene.protocol.resize(1);
   scene.protocol[0].steps = 6000;
   scene.output.observables_every = 500;
-  const auto out = mm::test::temp_path("mm_lammps_crosscheck");
-  std::filesystem::remove_all(out);
+  const mm::test::TempDir out("mm_lammps_crosscheck");
   run_scene(scene, {out.string(), false, false});
   const auto lammps = read_lammps_thermo(data + "/lammps_first6000.log");
   const auto ours = read_ours((out / "observables.csv").string());

@@ -40,8 +40,7 @@ TEST(ModelSelection, FrictionlessScenesCarryNoTangentialStateAndNoRotation) {
 }
 
 TEST(ModelSelection, ContactCurveProgramWritesTheHystereticLaw) {
-  const auto dir = mm::test::temp_path("mm_contact_curve");
-  std::filesystem::create_directories(dir);
+  const mm::test::TempDir dir("mm_contact_curve");
   const std::string out = (dir / "curve.csv").string();
   std::filesystem::remove(out);
   const std::string scene = std::string(MM_SOURCE_DIR) + "/data/scenes/fig1-contact.toml";
@@ -69,8 +68,7 @@ TEST(ModelSelection, ContactCurveProgramWritesTheHystereticLaw) {
 }
 
 TEST(ModelSelection, ContactCurveProgramRejectsABadOverlapFileNamingTheLine) {
-  const auto dir = mm::test::temp_path("mm_contact_curve_bad");
-  std::filesystem::create_directories(dir);
+  const mm::test::TempDir dir("mm_contact_curve_bad");
   const std::string bad = (dir / "bad.csv").string();
   std::ofstream(bad) << "delta\n0.01\n0.02x\n";
   const std::string scene = std::string(MM_SOURCE_DIR) + "/data/scenes/fig1-contact.toml";

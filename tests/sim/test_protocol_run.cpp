@@ -48,8 +48,7 @@ Scene small_scene(double mu) {
 
 TEST(ProtocolRun, PhasesReachTheirTargetsAndTheBoxFollowsTheStrainRate) {
   for (double mu : {0.0, 0.5}) {
-    const auto dir = mm::test::temp_path("mm_protocol_" + std::to_string(mu));
-    std::filesystem::remove_all(dir);
+    const mm::test::TempDir dir("mm_protocol_" + std::to_string(mu));
     const Scene scene = small_scene(mu);
     run_scene(scene, {dir.string(), false, false});
     const auto rows = mm::sim::test::read_csv_rows((dir / "observables.csv").string());
@@ -128,10 +127,7 @@ TEST(ProtocolRun, SameSeedSameTrajectoryAndExistingOutputIsNotOverwritten) {
   Scene scene = small_scene(0.5);
   scene.protocol.resize(1);
   scene.protocol[0].duration = 5.0;
-  const auto a = mm::test::temp_path("mm_seed_a");
-  const auto b = mm::test::temp_path("mm_seed_b");
-  std::filesystem::remove_all(a);
-  std::filesystem::remove_all(b);
+  const mm::test::TempDir a("mm_seed_a"), b("mm_seed_b");
   run_scene(scene, {a.string(), false, false});
   run_scene(scene, {b.string(), false, false});
   std::ifstream fa(a / "observables.csv"), fb(b / "observables.csv");
@@ -145,10 +141,7 @@ TEST(ProtocolRun, SameSeedSameTrajectoryAndExistingOutputIsNotOverwritten) {
 TEST(ProtocolRun, AContinuedRunStartsFromTheLastFrameOfATrajectory) {
   Scene first = small_scene(0.5);
   first.protocol.resize(1);
-  const auto a = mm::test::temp_path("mm_continue_a");
-  const auto b = mm::test::temp_path("mm_continue_b");
-  std::filesystem::remove_all(a);
-  std::filesystem::remove_all(b);
+  const mm::test::TempDir a("mm_continue_a"), b("mm_continue_b");
   run_scene(first, {a.string(), false, false});
   Scene second = first;
   second.particles.from = (a / "trajectory.h5").string();
@@ -169,8 +162,7 @@ TEST(ProtocolRun, RelaxEndsEarlyOnceTheKineticEnergyIsBelowTheThreshold) {
   relax.duration = 1000.0;                  // would be 270 000 steps
   relax.until_kinetic_energy_below = 1e30;  // met at the first observation
   scene.protocol = {scene.protocol[0], relax};
-  const auto dir = mm::test::temp_path("mm_relax_early");
-  std::filesystem::remove_all(dir);
+  const mm::test::TempDir dir("mm_relax_early");
   const RunSummary s = run_scene(scene, {dir.string(), false, false});
   const long compress_steps = std::lround(30.0 / 0.0037);
   EXPECT_LE(s.steps, compress_steps + 2 * scene.output.observables_every);

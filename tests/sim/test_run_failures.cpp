@@ -50,8 +50,7 @@ TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) 
   scene.protocol = {c};
   scene.output.observables_every = 500;
   scene.output.snapshots_every = 20000;
-  const auto dir = mm::test::temp_path("mm_sigterm");
-  std::filesystem::remove_all(dir);
+  const mm::test::TempDir dir("mm_sigterm");
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {

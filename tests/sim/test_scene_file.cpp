@@ -12,8 +12,7 @@ using namespace mm::sim;
 
 namespace {
 std::string write_scene(const std::string& name, const std::string& text) {
-  const auto dir = mm::test::temp_path("mm_scenes");
-  std::filesystem::create_directories(dir);
+  static const mm::test::TempDir dir("mm_scenes");  // removed when the program exits
   const auto path = dir / ("mm_scene_" + name + ".toml");
   std::ofstream(path) << text;
   return path.string();

@@ -33,8 +33,7 @@ TEST(SceneFuzz, MutantsOfEveryShippedSceneParseOrGiveASceneError) {
     if (e.path().extension() == ".toml") seeds.push_back(e.path());
   std::sort(seeds.begin(), seeds.end());
   ASSERT_GE(seeds.size(), 4u);
-  const auto dir = mm::test::temp_path("mm_scene_fuzz");
-  std::filesystem::create_directories(dir);
+  const mm::test::TempDir dir("mm_scene_fuzz");
 #ifdef MM_UNDER_ASAN
   const int per_seed = 500;  // toml11 is ~50x slower instrumented; the full count ran clean once
 #else
@@ -62,5 +61,6 @@ TEST(SceneFuzz, MutantsOfEveryShippedSceneParseOrGiveASceneError) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "[scene fuzz] " << seeds.size() * per_seed << " mutants in " << seconds << " s ("
             << seeds.size() * per_seed / seconds << " per second)\n";
-  EXPECT_EQ(failure, "") << "the failing mutant is " << (dir / "scene.toml");
+  EXPECT_EQ(failure, "") << "the failing mutant is " << (dir / "scene.toml")
+                         << " (run with MM_KEEP_TEST_FILES=1 to keep it)";
 }

@@ -120,8 +120,7 @@ TEST(TimeStepLimit, TangentialRotationalModeGovernsAStiffTangentialSpring) {
 
 namespace {
 std::string scene_with(const std::string& name, const std::string& integration) {
-  const auto dir = mm::test::temp_path("mm_dt_scenes");
-  std::filesystem::create_directories(dir);
+  static const mm::test::TempDir dir("mm_dt_scenes");  // removed when the program exits
   const auto path = dir / (name + ".toml");
   std::ofstream(path) << "[particles]\ncount = 10\nradius_min = 0.5\nradius_max = 1.5\n"
                          "density = 2000.0\ninitial_volume_fraction = 0.3\n\n"
