@@ -39,12 +39,9 @@ inline std::array<double, 6> lammps_order(const Eigen::Matrix3d& s) {
 
 // A file in a fresh temp folder, removed with the folder at the end of the test.
 struct TempDir {
-  std::filesystem::path dir;
-  explicit TempDir(const std::string& name) {
-    dir = mm::test::temp_path("mm_dumps_" + name + "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-  }
-  ~TempDir() { std::error_code ec; std::filesystem::remove_all(dir, ec); }
+  mm::test::TempDir folder;
+  const std::filesystem::path& dir = folder.path();
+  explicit TempDir(const std::string& name) : folder("mm_dumps_" + name) {}
   std::string write(const std::string& name, const std::string& text) const {
     const std::string p = (dir / name).string();
     std::ofstream(p, std::ios::binary) << text;

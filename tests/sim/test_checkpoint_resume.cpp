@@ -27,15 +27,6 @@ using mm::sim::test::write_text;
 
 namespace {
 
-struct TempDir {
-  fs::path dir;
-  explicit TempDir(const std::string& name) : dir(mm::test::temp_path(name)) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-};
-
 RunOptions quiet(const fs::path& dir) { return {dir.string(), false, false}; }
 
 // Step of the last row of each phase in a finished run's observables.csv.
@@ -66,10 +57,10 @@ std::string error_of(const Scene& scene, const RunOptions& options) {
 TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
   for (double mu : {0.0, 0.5}) {
     SCOPED_TRACE(mu);
-    const TempDir tmp("mm_ckpt_stop");
-    write_text(tmp.dir / "scene.toml", scene_text(mu, 200, 20.0, 600));
-    const Scene scene = read_scene((tmp.dir / "scene.toml").string());
-    const fs::path ref = tmp.dir / "ref", run = tmp.dir / "run";
+    const mm::test::TempDir tmp("mm_ckpt_stop");
+    write_text(tmp.path() / "scene.toml", scene_text(mu, 200, 20.0, 600));
+    const Scene scene = read_scene((tmp.path() / "scene.toml").string());
+    const fs::path ref = tmp.path() / "ref", run = tmp.path() / "run";
     const RunSummary whole = run_scene(scene, quiet(ref));
     EXPECT_FALSE(whole.interrupted);
     const auto ends = phase_ends(ref);
@@ -98,8 +89,8 @@ TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
 // After each kill trajectory.h5 opens and holds every frame of its last flush, each equal to the
 // uninterrupted run's frame, and the checkpoint it leaves is resumable.
 TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun) {
-  const TempDir tmp("mm_ckpt_kill");
-  const fs::path scene = tmp.dir / "scene.toml", ref = tmp.dir / "ref", run = tmp.dir / "run";
+  const mm::test::TempDir tmp("mm_ckpt_kill");
+  const fs::path scene = tmp.path() / "scene.toml", ref = tmp.path() / "ref", run = tmp.path() / "run";
   write_text(scene, scene_text(0.5, 250, 50.0, 500));
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(test::run_program(scene, ref), 0) << file_text(ref.string() + ".log");
@@ -182,12 +173,12 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
 
 // (c): what a resume refuses, with messages that name the file and the reason; nothing is changed.
 TEST(CheckpointResume, DamagedForeignOrMissingCheckpointsAreRefusedClearly) {
-  const TempDir tmp("mm_ckpt_bad");
-  write_text(tmp.dir / "scene.toml", scene_text(0.5, 200, 20.0, 600));
-  write_text(tmp.dir / "other.toml", scene_text(0.5, 200, 20.0, 600, 8));  // another seed
-  const Scene scene = read_scene((tmp.dir / "scene.toml").string());
-  const Scene other = read_scene((tmp.dir / "other.toml").string());
-  const fs::path run = tmp.dir / "run", ck = run / "checkpoint.mmck";
+  const mm::test::TempDir tmp("mm_ckpt_bad");
+  write_text(tmp.path() / "scene.toml", scene_text(0.5, 200, 20.0, 600));
+  write_text(tmp.path() / "other.toml", scene_text(0.5, 200, 20.0, 600, 8));  // another seed
+  const Scene scene = read_scene((tmp.path() / "scene.toml").string());
+  const Scene other = read_scene((tmp.path() / "other.toml").string());
+  const fs::path run = tmp.path() / "run", ck = run / "checkpoint.mmck";
   RunOptions first = quiet(run);
   first.stop_at_step = 400;
   ASSERT_TRUE(run_scene(scene, first).interrupted);
@@ -223,23 +214,23 @@ TEST(CheckpointResume, DamagedForeignOrMissingCheckpointsAreRefusedClearly) {
   EXPECT_NE(error_of(scene, quiet(run)).find("refusing to overwrite"), std::string::npos);
 
   // The program reports the same, and fails.
-  const fs::path cli = tmp.dir / "cli";
-  EXPECT_NE(test::run_program(tmp.dir / "scene.toml", cli, "--resume"), 0);
+  const fs::path cli = tmp.path() / "cli";
+  EXPECT_NE(test::run_program(tmp.path() / "scene.toml", cli, "--resume"), 0);
   const std::string log = file_text(cli.string() + ".log");
   EXPECT_NE(log.find((cli / "checkpoint.mmck").string() + ": no checkpoint to resume from"), std::string::npos) << log;
 }
 
 TEST(CheckpointResume, CheckpointEveryIsAStepCountWithADefault) {
-  const TempDir tmp("mm_ckpt_key");
+  const mm::test::TempDir tmp("mm_ckpt_key");
   const std::string text = scene_text(0.0, 10, 1.0, 0);
-  write_text(tmp.dir / "a.toml", text);
-  EXPECT_EQ(read_scene((tmp.dir / "a.toml").string()).output.checkpoint_every, 0);
+  write_text(tmp.path() / "a.toml", text);
+  EXPECT_EQ(read_scene((tmp.path() / "a.toml").string()).output.checkpoint_every, 0);
   std::string without = text.substr(0, text.find("checkpoint_every"));
-  write_text(tmp.dir / "b.toml", without);
-  EXPECT_EQ(read_scene((tmp.dir / "b.toml").string()).output.checkpoint_every, 100000);
-  write_text(tmp.dir / "c.toml", without + "checkpoint_every = -5\n");
+  write_text(tmp.path() / "b.toml", without);
+  EXPECT_EQ(read_scene((tmp.path() / "b.toml").string()).output.checkpoint_every, 100000);
+  write_text(tmp.path() / "c.toml", without + "checkpoint_every = -5\n");
   try {
-    read_scene((tmp.dir / "c.toml").string());
+    read_scene((tmp.path() / "c.toml").string());
     FAIL() << "accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("checkpoint_every"), std::string::npos) << e.what();
