@@ -229,7 +229,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   };
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
   auto on_one_thread = [&]() {
-    damping = start_with_background_damping(p, params, o.dt);
+    damping = o.drag_started ? o.drag_energy : start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records);
@@ -270,8 +270,9 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
         // The particles this thread adds to first start at the drag, as with one thread.
         double power = 0.0;
-        for (const auto& [b, e] : ws.split.first_runs[t])
-          for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
+        if (!o.drag_started)
+          for (const auto& [b, e] : ws.split.first_runs[t])
+            for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
         damping_power[t] = power;
         ForceTarget out = direct;
         out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
@@ -300,6 +301,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       }
     }
     for (double power : damping_power) damping += power * o.dt;
+    if (o.drag_started) damping = o.drag_energy;
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
   }

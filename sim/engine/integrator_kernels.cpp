@@ -57,13 +57,14 @@ MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t 
   }
 }
 
-// The half kick, the deformation and the drift in one sweep. Returns bit 0: some particle moved
-// too far; bit 1: some particle needs the far-jump fix-up (its lanes are left out of bit 0: the
-// fix-up pass checks them with their final positions).
+// The half kick, the deformation, the drift and the drag's start of the next forces in one
+// sweep. Returns bit 0: some particle moved too far; bit 1: some particle needs the far-jump
+// fix-up (its lanes are left out of bit 0: the fix-up pass checks them with their final
+// positions). The drag is -gamma v, as start_with_drag (force_arrays.cpp) writes it.
 template <bool Rotation, bool Check>
 MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftStep& st,
                                        const NeighborList::DisplacementCheck& check, std::int64_t begin,
-                                       std::int64_t end) {
+                                       std::int64_t end, DragSums& drag) {
   double* __restrict x = a.x;
   double* __restrict y = a.y;
   double* __restrict z = a.z;
@@ -73,31 +74,41 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
   double* __restrict wx = a.wx;
   double* __restrict wy = a.wy;
   double* __restrict wz = a.wz;
-  const double* __restrict fx = a.fx;
-  const double* __restrict fy = a.fy;
-  const double* __restrict fz = a.fz;
-  const double* __restrict tx = a.tx;
-  const double* __restrict ty = a.ty;
-  const double* __restrict tz = a.tz;
+  double* __restrict fx = a.fx;
+  double* __restrict fy = a.fy;
+  double* __restrict fz = a.fz;
+  double* __restrict tx = a.tx;
+  double* __restrict ty = a.ty;
+  double* __restrict tz = a.tz;
   const double* __restrict inv_mass = a.inv_mass;
   const double* __restrict inv_inertia = a.inv_inertia;
   const double* __restrict x_ref = check.x_ref;
   const double* __restrict y_ref = check.y_ref;
   const double* __restrict z_ref = check.z_ref;
-  const double s = st.scale, dt = st.dt, h = 0.5 * st.dt, L = st.L;
+  const double s = st.scale, dt = st.dt, h = 0.5 * st.dt, L = st.L, gb = st.gamma_b, gbr = st.gamma_br;
   unsigned far = 0, fix = 0;
-#pragma omp simd reduction(| : far, fix)
+  double v2 = 0.0, w2 = 0.0;
+#pragma omp simd reduction(| : far, fix) reduction(+ : v2, w2)
   for (std::int64_t i = begin; i < end; ++i) {
     const double k = h * inv_mass[i];
     const double vxi = vx[i] + k * fx[i], vyi = vy[i] + k * fy[i], vzi = vz[i] + k * fz[i];
     vx[i] = vxi;
     vy[i] = vyi;
     vz[i] = vzi;
+    fx[i] = -gb * vxi;
+    fy[i] = -gb * vyi;
+    fz[i] = -gb * vzi;
+    v2 += vxi * vxi + vyi * vyi + vzi * vzi;
     if constexpr (Rotation) {
       const double b = h * inv_inertia[i];
-      wx[i] += b * tx[i];
-      wy[i] += b * ty[i];
-      wz[i] += b * tz[i];
+      const double wxi = wx[i] + b * tx[i], wyi = wy[i] + b * ty[i], wzi = wz[i] + b * tz[i];
+      wx[i] = wxi;
+      wy[i] = wyi;
+      wz[i] = wzi;
+      tx[i] = -gbr * wxi;
+      ty[i] = -gbr * wyi;
+      tz[i] = -gbr * wzi;
+      w2 += wxi * wxi + wyi * wyi + wzi * wzi;
     }
     const double xi = wrap_once(x[i] * s + vxi * dt, L);
     const double yi = wrap_once(y[i] * s + vyi * dt, L);
@@ -115,6 +126,8 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
       far |= (inside & !near) ? 1u : 0u;
     }
   }
+  drag.v2 += v2;
+  drag.w2 += w2;
   return far | fix;
 }
 
@@ -126,13 +139,14 @@ void half_kick_particles(const IntegratorArrays& a, double dt, std::int64_t begi
 }
 
 bool drift_particles(const IntegratorArrays& a, const DriftStep& step,
-                     const NeighborList::DisplacementCheck* check, std::int64_t begin, std::int64_t end) {
+                     const NeighborList::DisplacementCheck* check, std::int64_t begin, std::int64_t end,
+                     DragSums& drag) {
   const NeighborList::DisplacementCheck none{};
   const unsigned flags =
-      a.rotation ? (check ? kick_and_drift<true, true>(a, step, *check, begin, end)
-                          : kick_and_drift<true, false>(a, step, none, begin, end))
-                 : (check ? kick_and_drift<false, true>(a, step, *check, begin, end)
-                          : kick_and_drift<false, false>(a, step, none, begin, end));
+      a.rotation ? (check ? kick_and_drift<true, true>(a, step, *check, begin, end, drag)
+                          : kick_and_drift<true, false>(a, step, none, begin, end, drag))
+                 : (check ? kick_and_drift<false, true>(a, step, *check, begin, end, drag)
+                          : kick_and_drift<false, false>(a, step, none, begin, end, drag));
   bool far = flags & 1u;
   if (flags & 2u)  // a jump of more than one box length, or NaN: rare, scalar
     for (std::int64_t i = begin; i < end; ++i) {

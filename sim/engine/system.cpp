@@ -111,18 +111,30 @@ void System::advance_positions() {
   // No list yet (or the box shrank past the skin): rebuilt anyway, nothing to check against.
   const NeighborList::DisplacementCheck* against = check.rebuild_anyway ? nullptr : &check;
   const IntegratorArrays arrays(p_);
-  const DriftStep drift{s, dt_, box_.length};
+  const double gb = params_.gamma_b(), gbr = params_.gamma_br();
+  const DriftStep drift{s, dt_, box_.length, gb, gbr};
   bool moved_far = check.rebuild_anyway;
+  double v2 = 0.0, w2 = 0.0;
   if (threaded_) {
-#pragma omp parallel reduction(|| : moved_far)
+    // Each thread starts the drag of the particles it drifts; the region's end orders that
+    // before any contact is added, so each particle's sum is the one of one thread.
+#pragma omp parallel reduction(|| : moved_far) reduction(+ : v2, w2)
     {
       const auto [begin, end] = thread_share(list_, workspace_.split, n);
-      if (drift_particles(arrays, drift, against, begin, end)) moved_far = true;
+      DragSums drag;
+      if (drift_particles(arrays, drift, against, begin, end, drag)) moved_far = true;
+      v2 += drag.v2;
+      w2 += drag.w2;
     }
-  } else if (drift_particles(arrays, drift, against, 0, n)) {
-    moved_far = true;
+  } else {
+    DragSums drag;
+    moved_far = drift_particles(arrays, drift, against, 0, n, drag) || moved_far;
+    v2 = drag.v2;
+    w2 = drag.w2;
   }
   rebuild_due_ = moved_far;
+  drag_started_ = true;
+  drag_energy_ = (gb * v2 + gbr * w2) * dt_;
 }
 
 void System::check_box_size(double length) const {
@@ -197,6 +209,8 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.records = records;
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
+  o.drag_started = std::exchange(drag_started_, false);  // the drift's, for this evaluation only
+  o.drag_energy = drag_energy_;
   // Step 5, the closing half kick, by each thread on its particles as soon as their forces are
   // summed (the same particles System::thread_share gives it): one parallel region less a step.
   const IntegratorArrays arrays(p_);

@@ -97,6 +97,8 @@ class System {
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
   double mean_radius_ = 0.0;
   bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
+  bool drag_started_ = false;  // set by advance_positions(): the forces hold the drag (drift_particles)
+  double drag_energy_ = 0.0;   // what that drag dissipates in this step
   bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
   bool energy_budget_ = true;
   ForceSums sums_;
