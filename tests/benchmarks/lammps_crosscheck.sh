@@ -10,6 +10,9 @@ work="$(mktemp -d)"; cd "$work"
 cp "$root/tests/data/lammps-bench/init.data" .
 sed "s#../../tests/data/lammps-bench/init.data#$work/init.data#; s/observables_every = 500/observables_every = 2000/" \
   "$root/data/scenes/lammps-bench.toml" > bench.toml
+# The scene computes no energy budget, as LAMMPS does not; timed also with it, as our other scenes run.
+sed "s/^energy_budget = false/energy_budget = true/" bench.toml > bench_budget.toml
+grep -q "^energy_budget = true" bench_budget.toml
 # The one-thread runs of both programs on the same (last) CPU: the vCPUs of these machines
 # differ by up to 1.3 x, and an unpinned run lands on either (docs/performance.md, eighth round).
 pin=()
@@ -17,6 +20,7 @@ if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); fi
 for r in $(seq "$repeats"); do
   /usr/bin/time -f "%e" -o lmp_granhooke_$r.time "${pin[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
+  OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mmb_$r.time "${pin[@]}" "$build/micromacro" run bench_budget.toml --out mmb_$r --quiet > /dev/null
   OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
 done
 lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
@@ -28,9 +32,12 @@ def loop_times(path):  # LAMMPS "Loop time of X on 1 procs for N steps"
 lmp = [sum(loop_times(f"lmp_granhooke_{r}.log")) for r in range(1, n + 1)]
 mm1 = [float(open(f"mm1_{r}.time").read()) for r in range(1, n + 1)]
 mm2 = [float(open(f"mm2_{r}.time").read()) for r in range(1, n + 1)]
+mmb = [float(open(f"mmb_{r}.time").read()) for r in range(1, n + 1)]
 print(f"median wall time over {n} alternating runs (52000 steps, 5000 particles):")
 print(f"  LAMMPS gran/hooke/history (loop time): {statistics.median(lmp):.1f} s")
 print(f"  micromacro, 1 thread: {statistics.median(mm1):.1f} s  -> {statistics.median(lmp)/statistics.median(mm1):.2f} x LAMMPS")
+print(f"  micromacro, 1 thread, with the energy budget: {statistics.median(mmb):.1f} s  -> {statistics.median(lmp)/statistics.median(mmb):.2f} x LAMMPS")
+print("  per round, LAMMPS / 1 thread: " + ", ".join(f"{l/m:.2f}" for l, m in zip(lmp, mm1)))
 print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread")
 press = {}
 txt = open("lmp_granular.log").read().splitlines()
