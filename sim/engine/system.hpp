@@ -69,7 +69,8 @@ class System {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
-  // deform (1.), half kick (2.) and drift (3.) in one pass.
+  // deform (1.), half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the
+  // background damping (drag_started_).
   void advance_positions();
   // 4., the forces, and with then_kick 5., the closing half kick, particle by particle as their
   // forces are complete.
