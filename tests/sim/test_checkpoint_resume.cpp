@@ -164,9 +164,13 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   EXPECT_GE(resumes, 3);
   const std::string log = file_text(run.string() + ".log");
   EXPECT_NE(log.find("resumed from the checkpoint at step"), std::string::npos) << log;
-  // Every kill left a later checkpoint than the one before: the kills landed at distinct moments.
+  // A resume never leaves an older checkpoint than the one it started from, and the kills spread
+  // over the run: the last checkpoint is later than the first. (Two kills may land before the
+  // same checkpoint when a resumed run starts slowly, as under ASan on a loaded machine: that is
+  // not a fault, so consecutive checkpoints may be equal.)
   for (std::size_t i = 1; i < checkpoint_steps.size(); ++i)
-    EXPECT_GT(checkpoint_steps[i], checkpoint_steps[i - 1]) << "kill " << i;
+    EXPECT_GE(checkpoint_steps[i], checkpoint_steps[i - 1]) << "kill " << i;
+  if (checkpoint_steps.size() >= 2) EXPECT_GT(checkpoint_steps.back(), checkpoint_steps.front());
   RecordProperty("checkpoint_steps_after_kills", fmt::format("{}", fmt::join(checkpoint_steps, " ")));
   expect_same_run(ref, run);
 }
