@@ -268,7 +268,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         if (t == 0) on_one_thread();
       } else {
         const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
-        // The particles this thread adds to first start at the drag, as with one thread.
+        // The particles this thread adds to first start at the drag, as with one thread, unless
+        // the drift has started every particle already (drag_started, System::advance_positions).
         double power = 0.0;
         if (!o.drag_started)
           for (const auto& [b, e] : ws.split.first_runs[t])
