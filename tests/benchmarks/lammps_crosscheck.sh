@@ -15,12 +15,15 @@ sed "s/^energy_budget = false/energy_budget = true/" bench.toml > bench_budget.t
 grep -q "^energy_budget = true" bench_budget.toml
 # The one-thread runs of both programs on the same (last) CPU: the vCPUs of these machines
 # differ by up to 1.3 x, and an unpinned run lands on either (docs/performance.md, eighth round).
-pin=()
-if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); fi
+# Two threads are compared with the faster of two one-thread runs of the same round, one on
+# each end CPU: against a slow vCPU alone they read up to 1.4 x too well (tenth round).
+pin=() other=()
+if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); other=(taskset -c 0); fi
 for r in $(seq "$repeats"); do
   /usr/bin/time -f "%e" -o lmp_granhooke_$r.time "${pin[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mmb_$r.time "${pin[@]}" "$build/micromacro" run bench_budget.toml --out mmb_$r --quiet > /dev/null
+  OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm0_$r.time "${other[@]}" "$build/micromacro" run bench.toml --out mm0_$r --quiet > /dev/null
   OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
 done
 lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
@@ -33,12 +36,16 @@ lmp = [sum(loop_times(f"lmp_granhooke_{r}.log")) for r in range(1, n + 1)]
 mm1 = [float(open(f"mm1_{r}.time").read()) for r in range(1, n + 1)]
 mm2 = [float(open(f"mm2_{r}.time").read()) for r in range(1, n + 1)]
 mmb = [float(open(f"mmb_{r}.time").read()) for r in range(1, n + 1)]
+mm0 = [float(open(f"mm0_{r}.time").read()) for r in range(1, n + 1)]
+faster = [min(a, b) for a, b in zip(mm1, mm0)]
 print(f"median wall time over {n} alternating runs (52000 steps, 5000 particles):")
 print(f"  LAMMPS gran/hooke/history (loop time): {statistics.median(lmp):.1f} s")
 print(f"  micromacro, 1 thread: {statistics.median(mm1):.1f} s  -> {statistics.median(lmp)/statistics.median(mm1):.2f} x LAMMPS")
 print(f"  micromacro, 1 thread, with the energy budget: {statistics.median(mmb):.1f} s  -> {statistics.median(lmp)/statistics.median(mmb):.2f} x LAMMPS")
 print("  per round, LAMMPS / 1 thread: " + ", ".join(f"{l/m:.2f}" for l, m in zip(lmp, mm1)))
-print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread")
+print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread on the LAMMPS CPU")
+print(f"  one thread on the other CPU: {statistics.median(mm0):.1f} s; 2 threads against the faster one-thread run "
+      "of each round: " + ", ".join(f"{f/t:.2f}" for f, t in zip(faster, mm2)) + " x")
 press = {}
 txt = open("lmp_granular.log").read().splitlines()
 table = False
