@@ -210,7 +210,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
   const int threads = force_loop_threads(list, n);
-  double damping = 0.0;  // energy the background damping dissipates in this step
+  // energy the background damping dissipates in this step (known already if the drift started it)
+  double damping = o.drag_started.value_or(0.0);
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
   std::vector<ThreadSums> sums(threads);
@@ -229,7 +230,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   };
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
   auto on_one_thread = [&]() {
-    damping = o.drag_started ? o.drag_energy : start_with_background_damping(p, params, o.dt);
+    if (!o.drag_started) damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records);
@@ -301,8 +302,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         if (o.forces_done) (*o.forces_done)(begin, end);
       }
     }
-    for (double power : damping_power) damping += power * o.dt;
-    if (o.drag_started) damping = o.drag_energy;
+    for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
   }

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
@@ -71,10 +72,9 @@ struct ForceLoopOptions {
   // Called for each thread's share of the particles as soon as their forces are complete, by
   // that thread (the integrator's closing half kick): no separate parallel region to start.
   const std::function<void(std::int64_t begin, std::int64_t end)>* forces_done = nullptr;
-  // The forces and torques already hold the background drag -gamma v (the drift wrote it,
-  // drift_particles), which dissipates drag_energy in this step: the loop adds the contacts only.
-  bool drag_started = false;
-  double drag_energy = 0.0;
+  // Set: the forces and torques already hold the background drag -gamma v (the drift wrote it,
+  // drift_particles), which dissipates this energy in the step; the loop adds the contacts only.
+  std::optional<double> drag_started;
 };
 
 // The row of each entry of the half list (row[k] = i for k in [start[i], start[i + 1])), derived

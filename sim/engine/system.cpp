@@ -67,7 +67,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
   for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
-  evaluate_forces(true, nullptr, false);
+  evaluate_forces(true, nullptr, false, std::nullopt);
   // No time has passed: the first evaluation sets the plastic history of the initial overlaps
   // (virgin loading from zero), which is part of the initial state, not energy dissipated by the
   // run. Counting it put ~1.4 % of a run's dissipation into e_budget_error at step 0.
@@ -95,7 +95,7 @@ double System::rotational_energy() const {
 // also checks whether the neighbour list still holds: each particle sees the same operations in
 // the same order as in separate passes, so results are bit-identical, with one sweep of memory
 // and, with threads, one parallel region instead of four.
-void System::advance_positions() {
+double System::advance_positions() {
   double s = 1.0;
   if (strain_rate_ != 0.0) {
     s = std::exp(strain_rate_ * dt_);
@@ -133,8 +133,7 @@ void System::advance_positions() {
     w2 = drag.w2;
   }
   rebuild_due_ = moved_far;
-  drag_started_ = true;
-  drag_energy_ = (gb * v2 + gbr * w2) * dt_;
+  return (gb * v2 + gbr * w2) * dt_;
 }
 
 void System::check_box_size(double length) const {
@@ -195,7 +194,8 @@ void System::sort_particles() {
   ++sorts_;
 }
 
-void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick) {
+void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick,
+                             std::optional<double> drag_started) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
@@ -209,8 +209,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.records = records;
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
-  o.drag_started = std::exchange(drag_started_, false);  // the drift's, for this evaluation only
-  o.drag_energy = drag_energy_;
+  o.drag_started = drag_started;
   // Step 5, the closing half kick, by each thread on its particles as soon as their forces are
   // summed (the same particles System::thread_share gives it): one parallel region less a step.
   const IntegratorArrays arrays(p_);
@@ -225,8 +224,8 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
 
 void System::step(bool measure, std::vector<ContactRecord>* records) {
   threaded_ = force_loop_threads(list_, p_.size()) > 1;
-  advance_positions();
-  evaluate_forces(measure, records, true);
+  const double drag_energy = advance_positions();
+  evaluate_forces(measure, records, true, drag_energy);
   time_ += dt_;
   ++step_;
 }

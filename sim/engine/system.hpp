@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,11 +71,13 @@ class System {
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
   // deform (1.), half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the
-  // background damping (drag_started_).
-  void advance_positions();
+  // background damping; returns the energy that drag dissipates in this step.
+  double advance_positions();
   // 4., the forces, and with then_kick 5., the closing half kick, particle by particle as their
   // forces are complete.
-  void evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick);
+  // drag_started: the drift's drag energy, when the forces already hold the drag.
+  void evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick,
+                       std::optional<double> drag_started);
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;
@@ -98,8 +101,6 @@ class System {
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
   double mean_radius_ = 0.0;
   bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
-  bool drag_started_ = false;  // set by advance_positions(): the forces hold the drag (drift_particles)
-  double drag_energy_ = 0.0;   // what that drag dissipates in this step
   bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
   bool energy_budget_ = true;
   ForceSums sums_;
