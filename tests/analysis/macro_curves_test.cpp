@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "analysis/curves/macro_curves.hpp"
@@ -65,9 +66,8 @@ TEST(MacroCurves, JamOnAForeignTrajectoryWithoutStiffnessAsksForIt) {
 class OurTrajectory : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = test::temp_path("mm_macro_curves");
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    folder_.emplace("mm_macro_curves");  // one run for the suite, removed after its last test
+    dir_ = folder_->path();
     const auto scene = dir_ / "scene.toml";
     std::ofstream(scene) << R"([particles]
 count = 200
@@ -103,13 +103,10 @@ contacts = true
                             (dir_ / "run").string() + " --quiet > /dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    if (!test::keep_test_files()) std::filesystem::remove_all(dir_, ec);
-  }
-  static std::filesystem::path dir_;
+  static void TearDownTestSuite() { folder_.reset(); }
+  static inline std::optional<test::TempDir> folder_;
+  static inline std::filesystem::path dir_;
 };
-std::filesystem::path OurTrajectory::dir_;
 
 TEST_F(OurTrajectory, ObservablesSeriesEqualObservablesCsv) {
   const CsvTable csv = CsvTable::read((dir_ / "run/observables.csv").string());
