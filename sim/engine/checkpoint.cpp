@@ -26,8 +26,8 @@ std::string canonical_text(const Scene& s) {
   const IntegrationSpec& i = s.integration;
   const OutputSpec& o = s.output;
   std::string t = fmt::format(
-      "particles {} {} {} {} {} {} {} from={}\n", p.count, p.radius_min, p.radius_max,
-      p.distribution, p.density, p.seed, p.initial_volume_fraction, p.from);
+      "particles {} {} {} {} {} {} {} from={} replicate={}\n", p.count, p.radius_min, p.radius_max,
+      p.distribution, p.density, p.seed, p.initial_volume_fraction, p.from, p.replicate);
   t += fmt::format("contact {} {} {} {} {} {} {} {} {} {} {} {} {} {}\n", c.k, c.k1_over_k,
                    c.kc_over_k, c.phi_f, c.gamma_n, c.kt_over_k, c.mu_s, c.mu_d,
                    c.gammat_over_gamma, c.gammab_over_gamma, c.gammabr_over_gamma,

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <algorithm>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -139,6 +141,43 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
   }
   p.set_inverse_masses();
   return s;
+}
+
+InitialState replicate(const InitialState& state, std::int64_t n) {
+  if (n < 1) throw std::invalid_argument(fmt::format("replicate: {} copies per edge (needs >= 1)", n));
+  const Particles& from = state.particles;
+  const std::size_t count = from.size();
+  const auto copies = static_cast<std::size_t>(n * n * n);
+  if (count * copies > std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument(fmt::format("replicate: {} copies of {} particles are more than the engine "
+                                            "numbers ({})", copies, count, std::numeric_limits<std::uint32_t>::max()));
+  std::int64_t largest_id = 0;
+  for (const std::int64_t id : from.id) largest_id = std::max(largest_id, id);
+  InitialState out;
+  out.box_length = state.box_length * static_cast<double>(n);
+  Particles& p = out.particles;
+  p.resize(count * copies, from.has_rotation());
+  // Arrays copied as they are; positions shifted per copy (inv_inertia is empty without rotation).
+  const auto source = Particles::double_arrays(from);
+  const auto target = Particles::double_arrays(p);
+  std::size_t copy = 0;
+  for (std::int64_t a = 0; a < n; ++a)
+    for (std::int64_t b = 0; b < n; ++b)
+      for (std::int64_t c = 0; c < n; ++c, ++copy) {
+        const std::size_t first = copy * count;
+        for (std::size_t k = 0; k < source.size(); ++k)
+          if (!source[k].second->empty())
+            std::copy(source[k].second->begin(), source[k].second->end(),
+                      target[k].second->begin() + static_cast<std::ptrdiff_t>(first));
+        const double shift[3] = {a * state.box_length, b * state.box_length, c * state.box_length};
+        for (std::size_t i = 0; i < count; ++i) {
+          p.x[first + i] += shift[0];
+          p.y[first + i] += shift[1];
+          p.z[first + i] += shift[2];
+          p.id[first + i] = from.id[i] + static_cast<std::int64_t>(copy) * largest_id;
+        }
+      }
+  return out;
 }
 
 InitialState read_initial_state(const std::string& path, bool rotation) {

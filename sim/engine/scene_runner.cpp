@@ -219,6 +219,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   InitialState init = scene.particles.from.empty()
                           ? random_packing(scene.particles, rotation)
                           : read_initial_state(scene.particles.from, rotation);
+  if (scene.particles.replicate > 1) init = replicate(init, scene.particles.replicate);
   double radius_min = init.particles.radius.empty() ? 1.0 : init.particles.radius[0];
   double density = 0.0;
   for (std::size_t i = 0; i < init.particles.size(); ++i) {

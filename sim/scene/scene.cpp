@@ -25,9 +25,11 @@ ParticleSpec read_particles(const toml::value& v, const std::string& scene_dir) 
     std::error_code ec;  // a hostile name (too long, bad bytes) is "does not exist", not a throw
     if (!std::filesystem::is_regular_file(s.from, ec))
       t.fail("from", fmt::format("`from` file {} does not exist or is not a file", s.from));
+    s.replicate = t.integer_in("replicate", 1, 464, 1);  // 464^3 copies of one particle: < 1e8
     t.reject_unknown_keys();
     return s;
   }
+  if (t.has("replicate")) t.fail("replicate", "`replicate` copies a `from` state: it needs `from`");
   s.count = t.integer_in("count", 1, 100000000);
   s.radius_min = t.number_in("radius_min", 0.0, inf, std::nullopt, true);
   s.radius_max = t.number_in("radius_max", 0.0, inf, std::nullopt, true);

@@ -17,6 +17,9 @@ struct ParticleSpec {
   std::uint64_t seed = 1;
   double initial_volume_fraction = 0.3;
   std::string from;  // LAMMPS data file (atom_style sphere) to start from, instead of generating
+  // Copies of the `from` state per box edge: the box grows n times and holds n^3 copies of it
+  // (as LAMMPS `replicate n n n`). Makes a large dense packing from a small one in seconds.
+  std::int64_t replicate = 1;
 };
 
 enum class PhaseKind { compress, decompress, relax };

@@ -126,3 +126,23 @@ TEST(SceneFile, SyntaxErrorNamesTheFile) {
   const std::string e = error_of("syntax", "[particles\ncount = 3\n");
   EXPECT_NE(e.find("mm_scene_syntax.toml"), std::string::npos) << e;
 }
+
+TEST(SceneFile, ReplicateNeedsAFromFileAndAtLeastOneCopy) {
+  std::string without_from = valid;
+  without_from.replace(without_from.find("seed = 3"), 8, "seed = 3\nreplicate = 2");
+  std::string e = error_of("replicate_nofrom", without_from);
+  EXPECT_NE(e.find("`replicate`"), std::string::npos) << e;
+  EXPECT_NE(e.find("needs `from`"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_replicate_nofrom.toml:7:"), std::string::npos) << e;
+
+  const std::string data = write_scene("replicate_data", "");  // any existing file will do here
+  const std::string with_from = "[particles]\nfrom = \"" + data + "\"\ndensity = 2000.0\nreplicate = 0\n" +
+                                std::string(valid).substr(std::string(valid).find("[contact]"));
+  e = error_of("replicate_zero", with_from);
+  EXPECT_NE(e.find("replicate"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_replicate_zero.toml:4:"), std::string::npos) << e;
+
+  std::string two = with_from;
+  two.replace(two.find("replicate = 0"), 13, "replicate = 2");
+  EXPECT_EQ(read_scene(write_scene("replicate_two", two)).particles.replicate, 2);
+}

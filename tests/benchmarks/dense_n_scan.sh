@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# Cost per particle-step against N on a dense polydisperse packing (issue 7: flat within 25 %
+# from N = 1e3 to 1e6, and < 1 KB per particle at 1e6). A 1000-particle packing of the paper's
+# law is squeezed to nu = 0.72 once (C ~ 6); each N is then n^3 copies of it (`[particles]
+# replicate = n`): the same dense state per particle at every N, which a direct squeeze of 1e6
+# particles would take hours to make. Each run steps the copies for STEPS steps at the paper's
+# strain rate on one thread pinned to CPU (default 1); the Ns are alternated round by round.
+# Prints per N the median and minimum ns per particle-step (wall time of the steps, checkpoint
+# writes taken out), contacts per particle, neighbour builds and peak RSS per particle.
+# Usage: tests/benchmarks/dense_n_scan.sh [ROUNDS] [STEPS] [COPIES...]
+#        (env BUILD_DIR: default build/; CPU: default 1; STATE_DIR: where the packing is kept)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
+build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
+rounds="${1:-3}"; steps="${2:-1000}"; shift $(( $# >= 2 ? 2 : $# ))
+copies=("$@"); [ ${#copies[@]} -gt 0 ] || copies=(1 2 3 5 10)
+cpu="${CPU:-1}"
+state="${STATE_DIR:-$root/runs/dense-1k}"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+
+contact='[contact]
+k = 1.5e5
+k1_over_k = 0.666
+kc_over_k = 20.0
+phi_f = 0.05
+gamma_n = 1000.0
+kt_over_k = 0.2866
+mu_s = 0.5
+mu_d = 0.5
+gammat_over_gamma = 0.2
+gammab_over_gamma = 0.15
+gammabr_over_gamma = 0.03'
+
+if [ ! -f "$state/trajectory.h5" ]; then
+  mkdir -p "$state"
+  cat > "$state/make.toml" <<TOML
+# 1000 particles of the paper's law squeezed to nu = 0.72, then relaxed: the unit of the scan.
+[particles]
+count = 1000
+radius_min = 0.5
+radius_max = 1.5
+density = 2000.0
+seed = 2017
+initial_volume_fraction = 0.3
+
+$contact
+
+[integration]
+dt = 0.0037
+
+[[protocol]]
+kind = "compress"
+to = 0.72
+duration = 400.0
+
+[[protocol]]
+kind = "relax"
+duration = 40.0
+
+[output]
+observables_every = 10000
+snapshots_every = 0
+contacts = false
+TOML
+  echo "making the dense 1000-particle state in $state (about half a minute)"
+  "$build/micromacro" run "$state/make.toml" --threads 1 --out "$state" --overwrite --quiet
+fi
+
+for n in "${copies[@]}"; do
+  cat > "$work/n$n.toml" <<TOML
+[particles]
+from = "$state/trajectory.h5"
+density = 2000.0
+replicate = $n
+
+$contact
+
+[integration]
+dt = 0.0037
+
+[[protocol]]
+kind = "compress"
+box_strain_rate = -3.8e-5
+steps = $steps
+
+[output]
+observables_every = $steps
+snapshots_every = 0
+contacts = false
+checkpoint_every = 0
+TOML
+done
+
+for r in $(seq "$rounds"); do
+  for n in "${copies[@]}"; do
+    /usr/bin/time -f "%M" -o "$work/rss_${n}_$r" taskset -c "$cpu" "$build/micromacro" run "$work/n$n.toml" \
+      --threads 1 --out "$work/o_$n" --overwrite > "$work/log_${n}_$r" 2>&1
+  done
+done
+
+/usr/bin/python3 - "$work" "$rounds" "$steps" "${copies[@]}" <<'PY'
+import csv, re, statistics, sys
+work, rounds, steps, copies = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+print(f"{'N':>9} {'median ns':>10} {'min ns':>7}  per round{'':14} {'C':>5} {'builds':>6} {'RSS B/particle':>14}")
+base = None
+for n in copies:
+    ns, rss = [], []
+    for r in range(1, rounds + 1):
+        log = open(f"{work}/log_{n}_{r}").read()
+        m = re.search(r"(\d+) steps in [\d.]+ s \((\d+) steps/s\)", log)
+        ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
+        # the first checkpoint, of the initial state, is written before the clock starts
+        wall = int(m.group(1)) / int(m.group(2)) - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0)
+        builds = re.search(r"(\d+) neighbour builds", log).group(1)
+        rss.append(int(open(f"{work}/rss_{n}_{r}").read().split()[-1]) * 1024)
+        ns.append(wall)
+    rows = list(csv.DictReader(open(f"{work}/o_{n}/observables.csv")))
+    N = int(n) ** 3 * 1000
+    per = [w / (N * int(m.group(1))) * 1e9 for w in ns]
+    med = statistics.median(per)
+    base = base or med
+    print(f"{N:>9} {med:10.1f} {min(per):7.1f}  {', '.join(f'{p:.1f}' for p in per):22} "
+          f"{float(rows[-1]['c']):5.2f} {builds:>6} {max(rss) / N:14.0f}   x{med / base:.2f}")
+PY
