@@ -176,7 +176,7 @@ class CheckpointAccess {
 
 std::size_t write_checkpoint(const std::filesystem::path& file, const System& system,
                              const RunCheckpoint& run) {
-  CheckpointWriter w;
+  CheckpointWriter w(file);
   w.put("scene.fingerprint", run.scene_fingerprint);
   w.put("run.phase", run.position.phase);
   w.put("run.k", run.position.k);
@@ -190,7 +190,7 @@ std::size_t write_checkpoint(const std::filesystem::path& file, const System& sy
   w.put("output.frames", run.output.frames);
   w.put("output.last_frame_step", run.output.last_frame_step);
   CheckpointAccess::save(w, system);
-  w.commit(file);
+  w.commit();
   return w.payload_bytes() + 32;
 }
 

@@ -62,44 +62,74 @@ std::uint64_t fnv1a64(const void* data, std::size_t bytes, std::uint64_t seed) {
   return h;
 }
 
-void CheckpointWriter::put_raw(const std::string& name, FieldType type, std::uint64_t count,
-                               const void* data, std::size_t size) {
-  append_bytes(payload_, static_cast<std::uint16_t>(name.size()));
-  payload_.insert(payload_.end(), name.begin(), name.end());
-  append_bytes(payload_, type);
-  append_bytes(payload_, count);
-  const char* b = static_cast<const char*>(data);
-  payload_.insert(payload_.end(), b, b + count * size);
+constexpr std::size_t kBufferBytes = 1 << 20;
+
+CheckpointWriter::CheckpointWriter(const std::filesystem::path& file)
+    : file_(file), dir_(file.parent_path().empty() ? "." : file.parent_path()),
+      tmp_(dir_ / "checkpoint.tmp"), checksum_(fnv1a64(nullptr, 0)) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) system_error(tmp_, "cannot create");
+  buffer_.reserve(kBufferBytes);
+  const char no_header[kHeaderBytes] = {};  // no magic until commit: never a valid checkpoint
+  write_all(fd_, no_header, kHeaderBytes, tmp_);
 }
 
-void CheckpointWriter::commit(const std::filesystem::path& file) const {
+CheckpointWriter::~CheckpointWriter() {
+  if (fd_ < 0) return;  // committed
+  ::close(fd_);
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+void CheckpointWriter::append(const void* data, std::size_t bytes) {
+  checksum_ = fnv1a64(data, bytes, checksum_);
+  payload_bytes_ += bytes;
+  const char* b = static_cast<const char*>(data);
+  if (buffer_.size() + bytes > kBufferBytes) flush_buffer();
+  if (bytes >= kBufferBytes) write_all(fd_, b, bytes, tmp_);  // a large array goes straight out
+  else buffer_.insert(buffer_.end(), b, b + bytes);
+}
+
+void CheckpointWriter::flush_buffer() {
+  write_all(fd_, buffer_.data(), buffer_.size(), tmp_);
+  buffer_.clear();
+}
+
+void CheckpointWriter::put_raw(const std::string& name, FieldType type, std::uint64_t count,
+                               const void* data, std::size_t size) {
+  const auto name_bytes = static_cast<std::uint16_t>(name.size());
+  append(&name_bytes, sizeof name_bytes);
+  append(name.data(), name.size());
+  append(&type, sizeof type);
+  append(&count, sizeof count);
+  if (count) append(data, count * size);
+}
+
+void CheckpointWriter::commit() {
   std::vector<char> header;
   header.insert(header.end(), kMagic, kMagic + 8);
   append_bytes(header, kVersion);
   append_bytes(header, static_cast<std::uint32_t>(kHeaderBytes));
-  append_bytes(header, static_cast<std::uint64_t>(payload_.size()));
-  append_bytes(header, fnv1a64(payload_.data(), payload_.size()));
-
-  const std::filesystem::path dir = file.parent_path().empty() ? "." : file.parent_path();
-  const std::filesystem::path tmp = dir / "checkpoint.tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) system_error(tmp, "cannot create");
-  try {
-    write_all(fd, header.data(), header.size(), tmp);
-    write_all(fd, payload_.data(), payload_.size(), tmp);
-    if (::fsync(fd) != 0) system_error(tmp, "fsync failed");
-  } catch (...) {
-    ::close(fd);
-    throw;
+  append_bytes(header, static_cast<std::uint64_t>(payload_bytes_));
+  append_bytes(header, checksum_);
+  flush_buffer();
+  for (std::size_t done = 0; done < header.size();) {
+    const ssize_t w = ::pwrite(fd_, header.data() + done, header.size() - done, static_cast<off_t>(done));
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) system_error(tmp_, "cannot write the checkpoint header");
+    done += static_cast<std::size_t>(w);
   }
-  if (::close(fd) != 0) system_error(tmp, "close failed");
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) system_error(file, "cannot rename checkpoint.tmp to");
+  if (::fsync(fd_) != 0) system_error(tmp_, "fsync failed");
+  const int fd = fd_;
+  fd_ = -1;  // closed below whatever happens; the destructor must not close it again
+  if (::close(fd) != 0) system_error(tmp_, "close failed");
+  if (std::rename(tmp_.c_str(), file_.c_str()) != 0) system_error(file_, "cannot rename checkpoint.tmp to");
   // The rename itself is durable only once the folder is synced.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) system_error(dir, "cannot open the folder to sync it");
+  const int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) system_error(dir_, "cannot open the folder to sync it");
   const int rc = ::fsync(dfd);
   ::close(dfd);
-  if (rc != 0) system_error(dir, "fsync of the folder failed");
+  if (rc != 0) system_error(dir_, "fsync of the folder failed");
 }
 
 void CheckpointReader::fail(const std::string& what) const {

@@ -24,23 +24,38 @@ template <> constexpr FieldType field_type_of<double>() { return FieldType::f64;
 template <> constexpr FieldType field_type_of<std::uint32_t>() { return FieldType::u32; }
 template <> constexpr FieldType field_type_of<std::uint8_t>() { return FieldType::u8; }
 
+// Streams the fields to DIR/checkpoint.tmp as they are put (a 1 MB buffer gathers the small
+// ones): a checkpoint of 1e6 particles is ~400 MB, which a payload held in memory would add to
+// the run's peak. The header (length, checksum) is written last, at commit.
 class CheckpointWriter {
  public:
+  // `file` is the checkpoint to replace at commit; the temporary sits beside it.
+  explicit CheckpointWriter(const std::filesystem::path& file);
+  ~CheckpointWriter();  // without a commit: removes checkpoint.tmp, `file` stays as it was
+  CheckpointWriter(const CheckpointWriter&) = delete;
+  CheckpointWriter& operator=(const CheckpointWriter&) = delete;
+
   template <class T> void put(const std::string& name, const std::vector<T>& values) {
     put_raw(name, field_type_of<T>(), values.size(), values.data(), sizeof(T));
   }
   template <class T> void put(const std::string& name, T value) {
     put_raw(name, field_type_of<T>(), 1, &value, sizeof(T));
   }
-  // Writes DIR/checkpoint.tmp, fsyncs it, renames it to `file` (in the same folder), fsyncs the
-  // folder: `file` is at every moment either the previous checkpoint or this one, complete.
-  void commit(const std::filesystem::path& file) const;
-  std::size_t payload_bytes() const { return payload_.size(); }
+  // Writes the header, fsyncs checkpoint.tmp, renames it to `file`, fsyncs the folder: `file` is
+  // at every moment either the previous checkpoint or this one, complete.
+  void commit();
+  std::size_t payload_bytes() const { return payload_bytes_; }
 
  private:
   void put_raw(const std::string& name, FieldType type, std::uint64_t count, const void* data,
                std::size_t element_size);
-  std::vector<char> payload_;
+  void append(const void* data, std::size_t bytes);  // to the payload: checksum, buffer or file
+  void flush_buffer();
+  std::filesystem::path file_, dir_, tmp_;
+  int fd_ = -1;
+  std::vector<char> buffer_;
+  std::uint64_t payload_bytes_ = 0;
+  std::uint64_t checksum_;
 };
 
 class CheckpointReader {
