@@ -16,13 +16,14 @@ namespace {
 
 // Rows [row_begin, row_end) of the half list. History entries belong to their row, so threads
 // working on different rows never write the same entry. Measure: the rare steps that also want
-// the full virial, the elastic energy, contact counts and records (the others pay nothing for them).
+// the full virial, the elastic energy, contact counts, records and pairs (the others pay nothing for them).
 // Raw __restrict pointers: through std::vector every force store could alias the positions, and
 // the compiler would reload particle i's state after each contact. Budget: count the dissipation.
 template <bool Friction, bool Plastic, bool Measure, bool Budget>
 void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, NeighborList& list,
                 const PeriodicCube& box, const ContactParams& params, const ForceLoopOptions& o,
-                const ForceTarget& out, ThreadSums& sums, std::vector<ContactRecord>* records) {
+                const ForceTarget& out, ThreadSums& sums, std::vector<ContactRecord>* records,
+                ContactPairs* pairs) {
   const double L = box.length, half = 0.5 * L;
   const double gamma_n = params.gamma_n;
   const TangentialLaw tangential(params);
@@ -169,6 +170,10 @@ void force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p, 
                             {fn_vec.x(), fn_vec.y(), fn_vec.z()}, {f_t.x(), f_t.y(), f_t.z()},
                             delta, dmax});
       }
+      if (Measure && pairs) {
+        pairs->i.push_back(static_cast<std::uint32_t>(i));
+        pairs->j.push_back(j);
+      }
     }
     if (out.defers(i)) {
       out.defer<Friction>(i, fxi, fyi, fzi, txi, tyi, tzi);
@@ -214,26 +219,28 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   double damping = o.drag_started.value_or(0.0);
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
+  if (o.pairs) o.pairs->clear();
   std::vector<ThreadSums> sums(threads);
   if (ws.batches.size() < static_cast<std::size_t>(threads)) ws.batches.resize(threads);
   if (!Measure && !o.one_pass) ws.entry_rows.update(list);
   // Ordinary steps take the batched loop; measuring steps (and tests asking for the reference)
   // the one-pass loop, which also writes counts, records and the full virial.
   auto rows = [&](std::size_t begin, std::size_t end, const ForceTarget& out, int t,
-                  std::vector<ContactRecord>* records) {
+                  std::vector<ContactRecord>* records, ContactPairs* pairs) {
     if (!Measure && !o.one_pass)
       batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt,
                                                     ws.entry_rows.row.data(), out, sums[t],
                                                     ws.batches[t]);
     else
-      force_rows<Friction, Plastic, Measure, Budget>(begin, end, p, list, box, params, o, out, sums[t], records);
+      force_rows<Friction, Plastic, Measure, Budget>(begin, end, p, list, box, params, o, out, sums[t], records,
+                                                     pairs);
   };
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
   auto on_one_thread = [&]() {
     if (!o.drag_started) damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
-    rows(0, n, out, 0, o.records);
+    rows(0, n, out, 0, o.records, o.pairs);
     if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
   };
   if (threads == 1) {
@@ -246,6 +253,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     ws.counts.assign(o.contact_count ? static_cast<std::size_t>(threads) * n : 0, 0u);
     ws.records.resize(threads);
     for (auto& r : ws.records) r.clear();
+    ws.pairs.resize(threads);
+    for (auto& r : ws.pairs) r.clear();
     ws.deferred.resize(threads);
     for (auto& d : ws.deferred) d.clear();
     const int arrays = Friction ? 6 : 3;
@@ -281,7 +290,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         out.first = ws.split.first.data();
         out.thread = static_cast<std::uint16_t>(t);
         out.deferred = &ws.deferred[t];
-        rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr);
+        rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
 #pragma omp barrier
         // Deferred contributions, thread after thread: thread u's go to particles of threads
         // below it, which are done now, and of u itself; the last thread's only to its own.
@@ -305,6 +314,11 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
+    if (o.pairs)
+      for (int t = 0; t < threads; ++t) {
+        o.pairs->i.insert(o.pairs->i.end(), ws.pairs[t].i.begin(), ws.pairs[t].i.end());
+        o.pairs->j.insert(o.pairs->j.end(), ws.pairs[t].j.begin(), ws.pairs[t].j.end());
+      }
   }
   ForceSums total;
   double trace = 0.0;
@@ -346,7 +360,8 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
                          ForceWorkspace& workspace) {
   const bool plastic = params.plastic();
   const bool friction = params.frictional();
-  const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records;
+  const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records ||
+                       options.pairs;
   ForceSums sums;
   // Measuring steps are rare: they always count the budget, other steps only when asked.
   auto run = [&]<bool Friction, bool Plastic>() {

@@ -26,6 +26,18 @@ struct ContactRecord {
   double overlap, delta_max;
 };
 
+// The particles of each contact, in two arrays (what the coordination measures read): 8 bytes
+// a contact where a ContactRecord takes 96, so the observables of a dense 1e6-particle run
+// need ~30 MB, not ~400 (records are made only for snapshots that write the contacts).
+struct ContactPairs {
+  std::vector<std::uint32_t> i, j;
+  std::size_t size() const { return i.size(); }
+  void clear() {
+    i.clear();
+    j.clear();
+  }
+};
+
 // Sums the force loop gives for free, for the observables.
 struct ForceSums {
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();  // sum f_i (x) (x_i - x_j): compressive-positive
@@ -64,6 +76,7 @@ struct ForceLoopOptions {
   bool full_virial = false;                       // whole tensor (else only its trace, cheaper)
   std::vector<std::uint32_t>* contact_count = nullptr;  // per-particle contact counts, if wanted
   std::vector<ContactRecord>* records = nullptr;  // per-contact data, if wanted
+  ContactPairs* pairs = nullptr;                  // the particles of each contact, if wanted
   bool elastic_energy = false;
   // Count the dissipation (ForceSums::dissipation, viscous_virial); off, a cheaper loop skips them.
   bool energy_budget = true;
@@ -94,6 +107,7 @@ struct ForceWorkspace {
   std::vector<double> damping_power;   // per thread
   std::vector<std::uint32_t> counts;   // threads x N contact counts
   std::vector<std::vector<ContactRecord>> records;
+  std::vector<ContactPairs> pairs;
   std::vector<ContactBatch> batches;   // one per thread
 };
 

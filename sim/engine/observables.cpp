@@ -6,7 +6,7 @@
 
 namespace mm::sim {
 
-Observables measure_observables(const System& s, const std::vector<ContactRecord>* records) {
+Observables measure_observables(const System& s, const ContactPairs* pairs) {
   Observables o;
   const Particles& p = s.particles();
   const std::size_t n = p.size();
@@ -29,17 +29,10 @@ Observables measure_observables(const System& s, const std::vector<ContactRecord
   o.contacts = s.last_sums().contacts;
   o.c = 2.0 * static_cast<double>(o.contacts) / static_cast<double>(n);
   // One definition of every coordination measure, shared with the analysis of foreign dumps;
-  // without the contact records only the count-based ones.
+  // without the contacts' pairs only the count-based ones.
   coarse::CoordinationStats st;
-  if (records) {
-    std::vector<std::uint32_t> ci, cj;
-    ci.reserve(records->size());
-    cj.reserve(records->size());
-    for (const ContactRecord& r : *records) {
-      ci.push_back(r.i);
-      cj.push_back(r.j);
-    }
-    st = coarse::coordination_stats(n, ci, cj);
+  if (pairs) {
+    st = coarse::coordination_stats(n, pairs->i, pairs->j);
   } else {
     st = coarse::count_statistics(s.contact_counts(), o.contacts);
     st.c_rattler_free = st.nonrattler_fraction = std::numeric_limits<double>::quiet_NaN();

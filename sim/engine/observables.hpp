@@ -27,8 +27,8 @@ struct Observables {
   double e_dissipated_sum = 0.0;  // System::dissipated_energy(): the dissipation counted term by term
 };
 
-// `records`: the contacts of the last (measured) step; null leaves the rattler-corrected values NaN.
-Observables measure_observables(const System& s, const std::vector<ContactRecord>* records = nullptr);
+// `pairs`: the contacts of the last (measured) step; null leaves the rattler-corrected values NaN.
+Observables measure_observables(const System& s, const ContactPairs* pairs = nullptr);
 
 // Column names and values in the order of observables.csv (after step, time, phase, phase_kind).
 // e_dissipated closes the balance: W_deformation - (E_mech - E_mech at the start);

@@ -262,7 +262,13 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                                       : ObservablesCsv(csv_path.string());
   Progress progress(options.progress);
 
+  // Every measured step gives the contacts' pairs (for the coordination measures); the full
+  // records only a step whose snapshot writes the contacts (96 bytes a contact: ~400 MB at 1e6).
+  ContactPairs pairs;
   std::vector<ContactRecord> records;
+  auto measured_step = [&](bool for_snapshot) {
+    system.step(true, for_snapshot && scene.output.contacts ? &records : nullptr, &pairs);
+  };
   std::int64_t last_frame_step = checkpoint.output.last_frame_step;
   auto write_snapshot = [&] {
     trajectory.append(export_snapshot(system, scene.output.contacts ? &records : nullptr,
@@ -272,7 +278,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   };
   double e0 = checkpoint.initial_mechanical_energy;
   auto write_observables = [&](std::size_t phase, const std::string& kind) {
-    const Observables o = measure_observables(system, &records);
+    const Observables o = measure_observables(system, &pairs);
     const auto cols = observable_columns(o, e0);
     csv.write(system, phase, kind, cols);
     auto series = cols;
@@ -301,7 +307,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     // The initial state: one measured evaluation with records.
     const Observables first = measure_observables(system);
     e0 = checkpoint.initial_mechanical_energy = first.e_kin + first.e_rot + first.e_elastic;
-    system.step(true, &records);
+    measured_step(true);
     write_observables(0, scene.protocol.front().name());
     write_snapshot();
     write_checkpoint_at(at);
@@ -328,7 +334,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       const bool last = k == plan.steps;
       const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
       const bool obs = global % obs_every == 0 || last || snap;
-      system.step(obs, obs ? &records : nullptr);  // records at every row: rattler-corrected C
+      // pairs at every row: rattler-corrected C
+      system.step(obs, snap && scene.output.contacts ? &records : nullptr, obs ? &pairs : nullptr);
       ++steps_done;
       if (obs) {
         const Observables o = write_observables(ph, kind);
@@ -338,7 +345,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
           // snapshot with contacts: one more measured step if this one carried no records.
           if (snap_every > 0 || ph + 1 == scene.protocol.size()) {
             if (!snap) {
-              system.step(true, &records);
+              measured_step(true);
               ++steps_done;
               write_observables(ph, kind);
             }
@@ -358,7 +365,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         // measured step) is for the reader of an interrupted run, and a resume drops it.
         write_checkpoint_at(next);
         if (!snap) {  // the state at the stop, complete with contacts
-          system.step(true, &records);
+          measured_step(true);
           ++steps_done;
           write_observables(ph, kind);
           write_snapshot();

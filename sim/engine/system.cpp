@@ -67,7 +67,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
   for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
-  evaluate_forces(true, nullptr, false, std::nullopt);
+  evaluate_forces(true, nullptr, nullptr, false, std::nullopt);
   // No time has passed: the first evaluation sets the plastic history of the initial overlaps
   // (virgin loading from zero), which is part of the initial state, not energy dissipated by the
   // run. Counting it put ~1.4 % of a run's dissipation into e_budget_error at step 0.
@@ -194,8 +194,8 @@ void System::sort_particles() {
   ++sorts_;
 }
 
-void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick,
-                             std::optional<double> drag_started) {
+void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
+                             bool then_kick, std::optional<double> drag_started) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
@@ -207,6 +207,7 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.full_virial = measure;
   o.contact_count = measure ? &counts_ : nullptr;
   o.records = records;
+  o.pairs = pairs;
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
   o.drag_started = drag_started;
@@ -222,10 +223,10 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
 
-void System::step(bool measure, std::vector<ContactRecord>* records) {
+void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
   threaded_ = force_loop_threads(list_, p_.size()) > 1;
   const double drag_energy = advance_positions();
-  evaluate_forces(measure, records, true, drag_energy);
+  evaluate_forces(measure, records, pairs, true, drag_energy);
   time_ += dt_;
   ++step_;
 }

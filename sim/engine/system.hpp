@@ -35,8 +35,10 @@ class System {
          double skin, std::int64_t sort_every = 0);
 
   // Advances one step at the current strain rate; `measure` also gathers the full virial, the
-  // per-particle contact counts and (if records is set) the per-contact data.
-  void step(bool measure = false, std::vector<ContactRecord>* records = nullptr);
+  // per-particle contact counts, (if records is set) the per-contact data and (if pairs is set)
+  // the particles of each contact.
+  void step(bool measure = false, std::vector<ContactRecord>* records = nullptr,
+            ContactPairs* pairs = nullptr);
 
   void set_strain_rate(double eps_rate) { strain_rate_ = eps_rate; }  // d ln L / dt, < 0 compresses
   double strain_rate() const { return strain_rate_; }
@@ -76,8 +78,8 @@ class System {
   // 4., the forces, and with then_kick 5., the closing half kick, particle by particle as their
   // forces are complete.
   // drag_started: the drift's drag energy, when the forces already hold the drag.
-  void evaluate_forces(bool measure, std::vector<ContactRecord>* records, bool then_kick,
-                       std::optional<double> drag_started);
+  void evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
+                       bool then_kick, std::optional<double> drag_started);
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;

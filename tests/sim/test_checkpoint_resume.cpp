@@ -170,7 +170,9 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   // not a fault, so consecutive checkpoints may be equal.)
   for (std::size_t i = 1; i < checkpoint_steps.size(); ++i)
     EXPECT_GE(checkpoint_steps[i], checkpoint_steps[i - 1]) << "kill " << i;
-  if (checkpoint_steps.size() >= 2) EXPECT_GT(checkpoint_steps.back(), checkpoint_steps.front());
+  if (checkpoint_steps.size() >= 2) {
+    EXPECT_GT(checkpoint_steps.back(), checkpoint_steps.front());
+  }
   RecordProperty("checkpoint_steps_after_kills", fmt::format("{}", fmt::join(checkpoint_steps, " ")));
   expect_same_run(ref, run);
 }

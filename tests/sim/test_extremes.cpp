@@ -45,12 +45,12 @@ Checked run_checked(System& s, const std::vector<std::pair<double, int>>& phases
   // from the current state (the constructor's measured evaluation for a new system)
   const double e0 = mechanical_energy(s), w0 = s.deformation_work(), d0 = s.dissipated_energy();
   Checked c;
-  std::vector<ContactRecord> records;
+  ContactPairs pairs;
   for (const auto& [rate, steps] : phases) {
     s.set_strain_rate(rate);
     for (int k = 0; k < steps; ++k) {
       const bool measure = (k + 1) % 10 == 0 || k + 1 == steps;
-      s.step(measure, measure ? &records : nullptr);
+      s.step(measure, nullptr, measure ? &pairs : nullptr);
       ++c.steps;
       const Particles& p = s.particles();
       const double L = s.box().length;
@@ -76,7 +76,7 @@ Checked run_checked(System& s, const std::vector<std::pair<double, int>>& phases
       const double error = w - (mechanical_energy(s) - e0) - d;
       c.throughput = std::max(c.throughput, e0 + std::abs(w) + d);
       if (c.throughput > 0.0) c.worst_budget = std::max(c.worst_budget, std::abs(error) / c.throughput);
-      for (const auto& [name, value] : observable_columns(measure_observables(s, &records), e0))
+      for (const auto& [name, value] : observable_columns(measure_observables(s, &pairs), e0))
         if (!std::isfinite(value)) {
           ADD_FAILURE() << "observable " << name << " is " << value << " at step " << s.step_count();
           return c;

@@ -22,6 +22,8 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
   constexpr int kCounts = 3;
   std::vector<double> x[kCounts], vx[kCounts], wz[kCounts], fx[kCounts], tz[kCounts];
   std::vector<std::uint32_t> counts[kCounts];
+  std::vector<ContactRecord> records[kCounts];
+  ContactPairs pairs[kCounts];
   double pressure[kCounts];
   std::int64_t sorts[kCounts];
   const int saved = omp_get_max_threads();
@@ -31,7 +33,8 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     // sorted every 40 steps: the numbering must not depend on the thread count either
     System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 40);
     s.set_strain_rate(-1e-3);
-    for (int step = 0; step < 150; ++step) s.step(step % 50 == 49);  // measuring steps too
+    for (int step = 0; step < 150; ++step)  // measuring steps too, the last with the contacts
+      s.step(step % 50 == 49, step == 149 ? &records[t] : nullptr, step == 149 ? &pairs[t] : nullptr);
     // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
     x[t] = s.particles().x;
@@ -45,6 +48,12 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
   }
   omp_set_num_threads(saved);
   ASSERT_GT(sorts[0], 1);  // sorted again after the start, with a list to take the interface from
+  ASSERT_GT(pairs[0].size(), 2500u);
+  ASSERT_EQ(records[0].size(), pairs[0].size());
+  for (std::size_t k = 0; k < pairs[0].size(); ++k) {  // the pairs are the records' particles
+    ASSERT_EQ(pairs[0].i[k], records[0][k].i) << k;
+    ASSERT_EQ(pairs[0].j[k], records[0][k].j) << k;
+  }
   for (int t = 1; t < kCounts; ++t) {
     SCOPED_TRACE(t + 1);
     EXPECT_EQ(sorts[0], sorts[t]);
@@ -54,6 +63,8 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     EXPECT_EQ(fx[0], fx[t]);
     EXPECT_EQ(tz[0], tz[t]);
     EXPECT_EQ(counts[0], counts[t]);
+    EXPECT_EQ(pairs[0].i, pairs[t].i);
+    EXPECT_EQ(pairs[0].j, pairs[t].j);
     EXPECT_NEAR(pressure[t] / pressure[0], 1.0, 1e-12);  // summed per thread: round-off
   }
 }
