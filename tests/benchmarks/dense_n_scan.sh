@@ -107,10 +107,13 @@ for n in copies:
     ns, rss = [], []
     for r in range(1, rounds + 1):
         log = open(f"{work}/log_{n}_{r}").read()
-        m = re.search(r"(\d+) steps in [\d.]+ s \((\d+) steps/s\)", log)
+        m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", log)
         ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
         # the first checkpoint, of the initial state, is written before the clock starts
-        wall = int(m.group(1)) / int(m.group(2)) - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0)
+        # whichever the log prints with more digits: the rate (small N) or the time (large N)
+        by_rate, by_time = int(m.group(1)) / int(m.group(3)), float(m.group(2))
+        seconds = by_rate if 0.5 / int(m.group(3)) < 0.05 / max(by_time, 1e-9) else by_time
+        wall = seconds - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0)
         builds = re.search(r"(\d+) neighbour builds", log).group(1)
         rss.append(int(open(f"{work}/rss_{n}_{r}").read().split()[-1]) * 1024)
         ns.append(wall)
