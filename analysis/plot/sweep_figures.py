@@ -2,6 +2,7 @@
 """The paper's figures across a sweep of runs, and the strain-rate study (Debian's matplotlib).
 
   python3 analysis/plot/sweep_figures.py --sweep runs/sweep-r10 [--rate-dir runs/rate] --out docs/figures
+  python3 analysis/plot/sweep_figures.py --rate-dir runs/rate --out docs/figures   # rate_effect.png only
 
 --sweep holds one folder per run named paper_mu{MU}_kc{KC}[_n{N}]_r{RATE} (analysis/scripts/paper_sweep.py),
 each with observables.csv and fit.json (micromacro jam). Draws:
@@ -156,15 +157,30 @@ def table(runs):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", required=True)
+    ap.add_argument("--sweep", help="the sweep's runs (without it, only the rate study is drawn)")
     ap.add_argument("--rate-dir")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = find_runs(a.sweep)
-    if not runs:
+    if not a.sweep and not a.rate_dir:
+        raise SystemExit("give --sweep, --rate-dir or both")
+    runs = find_runs(a.sweep) if a.sweep else []
+    if a.sweep and not runs:
         raise SystemExit(f"{a.sweep}: no runs (folders paper_mu*_kc*_r* with observables.csv)")
+    if a.rate_dir:
+        # the sweep's corner samples count as rate points unless the rate folder has the same run
+        rate_runs = find_runs(a.rate_dir)
+        have = {(r["mu"], r["kc"], r["rate"]) for r in rate_runs}
+        rate_runs += [r for r in runs if (r["mu"], r["kc"]) in ((0.0, 0.0), (0.5, 20.0))
+                      and (r["mu"], r["kc"], r["rate"]) not in have]
+        if not rate_runs:
+            raise SystemExit(f"{a.rate_dir}: no runs (folders paper_mu*_kc*_r* with observables.csv)")
+        rate_figure(rate_runs, out / "rate_effect.png")
+        print("## rate")
+        table(rate_runs)
+    if not runs:
+        return
     zoom_p = {0.0: ((0.60, 0.70), (0.0, 0.01)), 0.5: ((0.54, 0.64), (0.0, 0.01))}
     zoom_c = {0.0: ((0.60, 0.70), (3.5, 7.0)), 0.5: ((0.54, 0.64), (3.5, 6.0))}
     curve_figure(runs, "p_star", r"$P^*$", zoom_p, out / "fig3_pressure.png", "")
@@ -174,11 +190,6 @@ def main():
     phi_figure(runs, out / "phiJ_vs_kc.png")
     print("## sweep")
     table(runs)
-    if a.rate_dir:
-        rate_runs = find_runs(a.rate_dir) + [r for r in runs if (r["mu"], r["kc"]) in ((0.0, 0.0), (0.5, 20.0))]
-        rate_figure(rate_runs, out / "rate_effect.png")
-        print("## rate")
-        table(rate_runs)
 
 
 if __name__ == "__main__":
