@@ -2,9 +2,9 @@
 
 #include "coarse/io/h5md_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -144,15 +144,20 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
 }
 
 InitialState replicate(const InitialState& state, std::int64_t n) {
-  if (n < 1) throw std::invalid_argument(fmt::format("replicate: {} copies per edge (needs >= 1)", n));
+  if (n < 1) throw std::invalid_argument(fmt::format("[particles] replicate = {}: needs >= 1", n));
   const Particles& from = state.particles;
   const std::size_t count = from.size();
   const auto copies = static_cast<std::size_t>(n * n * n);
   if (count * copies > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument(fmt::format("replicate: {} copies of {} particles are more than the engine "
-                                            "numbers ({})", copies, count, std::numeric_limits<std::uint32_t>::max()));
-  std::int64_t largest_id = 0;
-  for (const std::int64_t id : from.id) largest_id = std::max(largest_id, id);
+    throw std::invalid_argument(fmt::format("[particles] replicate = {}: {} copies of {} particles are more than "
+                                            "the engine numbers ({})", n, copies, count,
+                                            std::numeric_limits<std::uint32_t>::max()));
+  // Copy c's ids are the original's shifted by c times their span: unique for any ids (0 or negative too).
+  std::int64_t id_span = 0;
+  if (count) {
+    const auto [lo, hi] = std::minmax_element(from.id.begin(), from.id.end());
+    id_span = *hi - *lo + 1;
+  }
   InitialState out;
   out.box_length = state.box_length * static_cast<double>(n);
   Particles& p = out.particles;
@@ -174,7 +179,7 @@ InitialState replicate(const InitialState& state, std::int64_t n) {
           p.x[first + i] += shift[0];
           p.y[first + i] += shift[1];
           p.z[first + i] += shift[2];
-          p.id[first + i] = from.id[i] + static_cast<std::int64_t>(copy) * largest_id;
+          p.id[first + i] = from.id[i] + static_cast<std::int64_t>(copy) * id_span;
         }
       }
   return out;

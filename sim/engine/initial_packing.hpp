@@ -29,7 +29,7 @@ InitialState read_initial_state(const std::string& path, bool rotation);
 
 // n^3 copies of a periodic state in a box n times as long (LAMMPS `replicate n n n`): copy
 // (a, b, c) is shifted by (a, b, c) L and keeps the velocities and spins; ids are id + copy *
-// (largest id), so they stay unique. The copies meet across the old box faces exactly as the
+// (span of the ids), so they stay unique. The copies meet across the old box faces exactly as the
 // state met its own periodic images, so the packing and its contacts are the same per particle.
 InitialState replicate(const InitialState& state, std::int64_t n);
 

@@ -40,6 +40,10 @@ TEST(Replicate, CopiesAreShiftedByTheOldBoxAndKeepTheirState) {
     EXPECT_EQ(three.particles.wz[j], one.particles.wz[i]);
   }
   EXPECT_THROW(replicate(one, 0), std::invalid_argument);
+  InitialState zero_based = one;  // ids from 0 (and a gap): still unique in the copies
+  for (std::size_t i = 0; i < n; ++i) zero_based.particles.id[i] = static_cast<std::int64_t>(i < 5 ? i : i + 100);
+  const InitialState eight = replicate(zero_based, 2);
+  EXPECT_EQ(std::set<std::int64_t>(eight.particles.id.begin(), eight.particles.id.end()).size(), 8 * n);
   const InitialState frictionless = replicate(random_packing(spec, false), 2);
   EXPECT_TRUE(frictionless.particles.wx.empty());
   EXPECT_EQ(frictionless.particles.size(), 8 * n);
