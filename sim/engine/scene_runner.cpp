@@ -334,8 +334,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       const bool last = k == plan.steps;
       const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
       const bool obs = global % obs_every == 0 || last || snap;
-      // pairs at every row: rattler-corrected C
-      system.step(obs, snap && scene.output.contacts ? &records : nullptr, obs ? &pairs : nullptr);
+      if (obs) measured_step(snap);  // pairs at every row: rattler-corrected C
+      else system.step();
       ++steps_done;
       if (obs) {
         const Observables o = write_observables(ph, kind);
