@@ -18,18 +18,9 @@ cpu="${CPU:-1}"
 state="${STATE_DIR:-$root/runs/dense-1k}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 
-contact='[contact]
-k = 1.5e5
-k1_over_k = 0.666
-kc_over_k = 20.0
-phi_f = 0.05
-gamma_n = 1000.0
-kt_over_k = 0.2866
-mu_s = 0.5
-mu_d = 0.5
-gammat_over_gamma = 0.2
-gammab_over_gamma = 0.15
-gammabr_over_gamma = 0.03'
+# The paper's contact law (Table 1), taken from its scene so the two cannot drift apart.
+contact="$(awk '/^\[contact\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF' "$root/data/scenes/paper.toml")"
+grep -q "^kc_over_k" <<< "$contact"
 
 if [ ! -f "$state/trajectory.h5" ]; then
   mkdir -p "$state"
