@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The shared benchmark scene in LIGGGHTS (../shared/peers/liggghts/bench.in: hooke/stiffness,
 # tangential history, absolute damping) and in micromacro (data/scenes/lammps-bench.toml), from
-# the same init.data: the speed ratio, measured alternately on the same pinned CPU, and the
+# the same init.data: the speed ratio, measured alternately on the same pinned CPU, the whole
+# machine's (LIGGGHTS on as many MPI ranks as CPUs, micromacro on as many threads), and the
 # pressure and kinetic energy histories side by side. Needs `liggghts` (Debian liggghts).
 # Usage: tests/benchmarks/liggghts_crosscheck.sh [BUILD_DIR] [REPEATS]
 set -euo pipefail
@@ -22,14 +23,20 @@ sed 's#^thermo_style .*#compute sa all stress/atom\ncompute ss all reduce sum c_
 grep -q "v_press" bench_pressure.in
 pin=()
 if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); fi
+cpus="$(nproc)"
+mpi=(); if command -v mpirun > /dev/null; then mpi=(mpirun --allow-run-as-root -np "$cpus"); fi
 for r in $(seq "$repeats"); do
   "${pin[@]}" liggghts -in "$shared/bench.in" -log liggghts_$r.log > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm_$r --quiet > /dev/null
+  if [ ${#mpi[@]} -gt 0 ]; then
+    "${mpi[@]}" liggghts -in "$shared/bench.in" -log liggghts_all_$r.log > /dev/null 2>&1
+    OMP_NUM_THREADS="$cpus" /usr/bin/time -f "%e" -o mm_all_$r.time "$build/micromacro" run bench.toml --out mm_all_$r --quiet > /dev/null
+  fi
 done
 "${pin[@]}" liggghts -in bench_pressure.in -log liggghts_pressure.log > /dev/null
-/usr/bin/python3 - "$repeats" <<'PY'
-import csv, re, statistics, sys
-n = int(sys.argv[1])
+/usr/bin/python3 - "$repeats" "$cpus" <<'PY'
+import csv, os, re, statistics, sys
+n, cpus = int(sys.argv[1]), int(sys.argv[2])
 def loop_time(path):  # "Loop time of X on 1 procs for N steps", one per run segment
     return sum(float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(path).read()))
 lig = [loop_time(f"liggghts_{r}.log") for r in range(1, n + 1)]
@@ -39,6 +46,12 @@ print(f"  LIGGGHTS (loop time): {statistics.median(lig):.1f} s")
 print(f"  micromacro, 1 thread (whole program): {statistics.median(mm):.1f} s  -> "
       f"{statistics.median(lig) / statistics.median(mm):.2f} x LIGGGHTS")
 print("  per round, LIGGGHTS / micromacro: " + ", ".join(f"{a / b:.2f}" for a, b in zip(lig, mm)))
+if os.path.exists("mm_all_1.time"):
+    lig_all = [loop_time(f"liggghts_all_{r}.log") for r in range(1, n + 1)]
+    mm_all = [float(open(f"mm_all_{r}.time").read()) for r in range(1, n + 1)]
+    print(f"  the whole machine: LIGGGHTS on {cpus} MPI ranks {statistics.median(lig_all):.1f} s, micromacro on "
+          f"{cpus} threads {statistics.median(mm_all):.1f} s -> {statistics.median(lig_all) / statistics.median(mm_all):.2f} x;"
+          " per round " + ", ".join(f"{a / b:.2f}" for a, b in zip(lig_all, mm_all)))
 thermo, table = {}, False
 for line in open("liggghts_pressure.log"):
     if line.split()[:1] == ["Step"]: table = True; continue
