@@ -21,15 +21,16 @@ grep -q "observables_every = 2000" bench.toml
 sed 's#^thermo_style .*#compute sa all stress/atom\ncompute ss all reduce sum c_sa[1] c_sa[2] c_sa[3]\nvariable press equal -(c_ss[1]+c_ss[2]+c_ss[3])/(3*vol)\nthermo_style custom step atoms ke vol v_press#' \
   "$shared/bench.in" > bench_pressure.in
 grep -q "v_press" bench_pressure.in
-pin=()
-if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); fi
 cpus="$(nproc)"
+pin=(); if command -v taskset > /dev/null; then pin=(taskset -c "$((cpus - 1))"); fi
 mpi=(); if command -v mpirun > /dev/null; then mpi=(mpirun --allow-run-as-root -np "$cpus"); fi
 for r in $(seq "$repeats"); do
   "${pin[@]}" liggghts -in "$shared/bench.in" -log liggghts_$r.log > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm_$r --quiet > /dev/null
   if [ ${#mpi[@]} -gt 0 ]; then
-    "${mpi[@]}" liggghts -in "$shared/bench.in" -log liggghts_all_$r.log > /dev/null 2>&1
+    # mpirun's own output kept aside, and shown if it fails (set -e would stop without a word)
+    "${mpi[@]}" liggghts -in "$shared/bench.in" -log liggghts_all_$r.log > mpirun_$r.out 2>&1 ||
+      { cat mpirun_$r.out >&2; exit 1; }
     OMP_NUM_THREADS="$cpus" /usr/bin/time -f "%e" -o mm_all_$r.time "$build/micromacro" run bench.toml --out mm_all_$r --quiet > /dev/null
   fi
 done
