@@ -5,23 +5,12 @@
 
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
+#include "sim/engine/contact_find.hpp"
 #include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
 
 namespace {
-
-constexpr std::uint32_t kPrefetchAhead = 16;  // entries, about 5 rows
-
-// The per-particle arrays pass 1 prefetches of a neighbour j for the later passes: read by
-// pass 2, written by pass 3 (frictional scenes add the last three of each).
-struct LaterPassArrays {
-  const double* read[6];
-  const double* written[6];
-  explicit LaterPassArrays(const Particles& p)
-      : read{p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data()},
-        written{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()} {}
-};
 
 // The law's constants, in the form the one-pass loop computes them (same values, bit for bit):
 // taken from the same objects it takes them from, the pair law's base and the tangential law.
@@ -313,61 +302,6 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   }
 }
 
-// Pass 1 over list entries [e, e_end) (row_of[k]: the row that holds entry k): the touching
-// entries go to the block's contact list, the others to its `gone` list. Returns the number of
-// contacts. One flat loop over the entries, not rows and then their entries: rows hold ~5
-// entries, and a loop per row cost more than reading each entry's row (docs/performance.md,
-// eighth round: 1.17-1.24 x at N = 2e4-2e5, 1.02-1.04 x at 5e3 and 1e6, 0.97 x at 1e3). The list
-// has kPrefetchAhead entries after e_end (Prefetch).
-template <bool Friction, bool Plastic, bool Prefetch>
-[[gnu::noinline]] std::size_t find_contacts(const std::uint32_t* __restrict row_of, std::uint32_t e,
-                                            std::uint32_t e_end, const Particles& p, const NeighborList& list,
-                                            double L, double half, ContactBatch& __restrict b, std::size_t& gone) {
-  const LaterPassArrays later(p);
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict radius = p.radius.data();
-  const std::uint32_t* __restrict neighbour = list.j.data();
-  const std::uint8_t* __restrict sliding = list.sliding.data();
-  std::size_t n = 0, m = 0;
-  for (std::uint32_t k = e; k < e_end; ++k) {
-    const std::uint32_t i = row_of[k], j = neighbour[k];
-    if constexpr (Prefetch) {
-      const std::uint32_t next = neighbour[k + kPrefetchAhead];  // pass 1's own, ahead
-      for (const double* a : {x, y, z, radius}) __builtin_prefetch(a + next);
-      for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.read[a] + j);
-      for (int a = 0; a < (Friction ? 6 : 3); ++a) __builtin_prefetch(later.written[a] + j, 1);
-    }
-    const double ai = radius[i];
-    const double dx = minimum_image(x[i] - x[j], L, half);
-    const double dy = minimum_image(y[i] - y[j], L, half);
-    const double dz = minimum_image(z[i] - z[j], L, half);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double aj = radius[j];
-    const double rsum = ai + aj;
-    // Written at slot n whatever the outcome; only a contact moves n on (no branch). What is
-    // already in registers is stored: pass 2 would have to gather it element by element.
-    b.i[n] = i;
-    b.dx[n] = dx;
-    b.dy[n] = dy;
-    b.dz[n] = dz;
-    b.ai[n] = ai;
-    b.aj[n] = aj;
-    b.j[n] = j;
-    const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
-    if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
-      b.k[n] = k;
-      b.gone[m] = k;
-      m += !touching;
-    }
-    if constexpr (Friction) b.sliding_before[n] = sliding[k];
-    n += touching;
-  }
-  gone = m;
-  return n;
-}
-
 // Fills the block's contact list up to a multiple of 8 with a harmless contact (particles 0 and
 // entry 0, a unit branch vector) and returns that count. Pass 2 then runs whole vectors only: its
 // scalar and 4-wide remainder loops took a quarter of its time with ~65 contacts per block.
@@ -540,6 +474,12 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
                          b.f_normal, b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
+  // Pass 1 in AVX-512 where the CPU has it: 8 entries per instruction, the same block bit for bit.
+  const auto find = [avx512 = cpu_has_avx512_find()](bool ahead) {
+    if (avx512)
+      return ahead ? find_contacts_avx512<Friction, Plastic, true> : find_contacts_avx512<Friction, Plastic, false>;
+    return ahead ? find_contacts_scalar<Friction, Plastic, true> : find_contacts_scalar<Friction, Plastic, false>;
+  };
   const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();
   std::size_t contacts = 0;
@@ -550,9 +490,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                                         : e_end;
     std::size_t gone = 0;
     const bool ahead = prefetch && block_end + kPrefetchAhead <= entries;
-    const std::size_t n =
-        ahead ? find_contacts<Friction, Plastic, true>(row_of, e, block_end, p, list, L, half, b, gone)
-              : find_contacts<Friction, Plastic, false>(row_of, e, block_end, p, list, L, half, b, gone);
+    const std::size_t n = find(ahead)(row_of, e, block_end, p, list, L, half, b, gone);
     contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
