@@ -6,6 +6,7 @@
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
 #include "sim/engine/contact_find.hpp"
+#include "sim/engine/contact_inputs.hpp"
 #include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
@@ -44,10 +45,9 @@ struct LawConstants {
 // Pointers of pass 2: inputs are the block's contacts and the particles, outputs the block's
 // arrays. Plain pointers, not the block: GCC does not vectorise the loop through the struct.
 struct LawArrays {
-  const std::uint64_t *i, *j, *k;
+  const std::uint64_t* j;
   const double *dx, *dy, *dz, *ai, *aj, *sliding_before;
   const double *vx, *vy, *vz, *wx, *wy, *wz;
-  const double *delta_max_before, *xi_x_before, *xi_y_before, *xi_z_before;
   double *fx, *fy, *fz, *ti_x, *ti_y, *ti_z, *tj_x, *tj_y, *tj_z, *delta, *delta_max, *xi_x, *xi_y, *xi_z, *sliding;
   double *f_normal, *dashpot_n, *dashpot_t, *viscous, *slip, *virial;
 };
@@ -62,14 +62,14 @@ struct LawArrays {
 // vector, not 16 in pairs of registers that spill. Cloned for those instruction sets and
 // dispatched at load time: the default build runs anywhere.
 //
-// Between the stages, arrays that the last stage writes carry the intermediate values (the block
-// stays in L1): fx/fy/fz the normal, tj the velocity difference v_i - v_j, ti the tangential
-// velocity, xi the spring before the Coulomb test, f_normal the normal force.
+// Before the stages, copy_contact_inputs puts v_i in tj, omega_i in ti, and the history before
+// the step in delta_max and xi (contact_inputs.hpp). Between the stages, arrays that the last
+// stage writes carry the intermediate values (the block stays in L1): fx/fy/fz the normal, tj the
+// velocity difference v_i - v_j, ti the tangential velocity, xi the spring before the Coulomb
+// test, f_normal the normal force.
 template <bool Friction, bool Plastic, bool Budget>
 MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const LawArrays& a) {
-  const std::uint64_t* __restrict I = a.i;
   const std::uint64_t* __restrict J = a.j;
-  const std::uint64_t* __restrict K = a.k;
   const double* __restrict DX = a.dx;
   const double* __restrict DY = a.dy;
   const double* __restrict DZ = a.dz;
@@ -78,11 +78,10 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
   const double* __restrict vx = a.vx;
   const double* __restrict vy = a.vy;
   const double* __restrict vz = a.vz;
-  const double* __restrict DM0 = a.delta_max_before;
   double* __restrict FX = a.fx;
   double* __restrict FY = a.fy;
   double* __restrict FZ = a.fz;
-  double* __restrict DVX = a.tj_x;
+  double* __restrict DVX = a.tj_x;  // in: v_i (copy_contact_inputs); out: v_i - v_j
   double* __restrict DVY = a.tj_y;
   double* __restrict DVZ = a.tj_z;
   double* __restrict FN = a.f_normal;
@@ -93,7 +92,7 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
   double* __restrict VIR = a.virial;
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
-    const std::uint64_t i = I[q], j = J[q];
+    const std::uint64_t j = J[q];
     const double dx = DX[q], dy = DY[q], dz = DZ[q];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv_r = 1.0 / r;
@@ -101,7 +100,7 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
     const double ai = AI[q], aj = AJ[q];
     const double rsum = ai + aj;
     const double delta = rsum - r;
-    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
+    const double dvx = DVX[q] - vx[j], dvy = DVY[q] - vy[j], dvz = DVZ[q] - vz[j];
     const double vn = dvx * nx + dvy * ny + dvz * nz;
 
     double f_hys;
@@ -109,7 +108,7 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
       const double a12 = ai * aj / rsum;
       const double star = c.star_per_a12 * a12;
       const double slope = c.k2hat_minus_k1 / star;
-      const double before = DM0[K[q]];
+      const double before = DM[q];  // in: before the step (copy_contact_inputs)
       const double loaded = delta > before ? (delta < star ? delta : star) : before;  // std::min
       const double k2v = loaded >= star ? c.k2hat : c.k1 + slope * loaded;
       const double f = k2v * delta - (k2v - c.k1) * loaded;
@@ -156,17 +155,12 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
 // The relative tangential velocity at the contact, and the spring turned into the tangent plane
 // at its old length (rotate_into_tangent_plane) and stretched by v_t dt.
 MM_SIMD_CLONES void tangential_stage(std::size_t n, const LawConstants& c, const LawArrays& a) {
-  const std::uint64_t* __restrict I = a.i;
   const std::uint64_t* __restrict J = a.j;
-  const std::uint64_t* __restrict K = a.k;
   const double* __restrict AI = a.ai;
   const double* __restrict AJ = a.aj;
   const double* __restrict wx = a.wx;
   const double* __restrict wy = a.wy;
   const double* __restrict wz = a.wz;
-  const double* __restrict XI0x = a.xi_x_before;
-  const double* __restrict XI0y = a.xi_y_before;
-  const double* __restrict XI0z = a.xi_z_before;
   const double* __restrict NX = a.fx;
   const double* __restrict NY = a.fy;
   const double* __restrict NZ = a.fz;
@@ -182,21 +176,20 @@ MM_SIMD_CLONES void tangential_stage(std::size_t n, const LawConstants& c, const
   double* __restrict EZ = a.xi_z;
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
-    const std::uint64_t i = I[q], j = J[q];
+    const std::uint64_t j = J[q];
     const double nx = NX[q], ny = NY[q], nz = NZ[q];
     const double dvx = DVX[q], dvy = DVY[q], dvz = DVZ[q];
     const double ai = AI[q], aj = AJ[q], delta = DELTA[q];
     const double vi_arm = ai - c.arm_shift * delta, vj_arm = aj - c.arm_shift * delta;
-    const double ax = vi_arm * wx[i] + vj_arm * wx[j];
-    const double ay = vi_arm * wy[i] + vj_arm * wy[j];
-    const double az = vi_arm * wz[i] + vj_arm * wz[j];
+    const double ax = vi_arm * VTX[q] + vj_arm * wx[j];  // VTX: omega_i (copy_contact_inputs)
+    const double ay = vi_arm * VTY[q] + vj_arm * wy[j];
+    const double az = vi_arm * VTZ[q] + vj_arm * wz[j];
     const double rx = dvx - (ay * nz - az * ny);
     const double ry = dvy - (az * nx - ax * nz);
     const double rz = dvz - (ax * ny - ay * nx);
     const double rn = rx * nx + ry * ny + rz * nz;
     const double vtx = rx - rn * nx, vty = ry - rn * ny, vtz = rz - rn * nz;
-    const std::uint64_t k = K[q];
-    const double sx = XI0x[k], sy = XI0y[k], sz = XI0z[k];
+    const double sx = EX[q], sy = EY[q], sz = EZ[q];  // before the step (copy_contact_inputs)
     const double before2 = sx * sx + sy * sy + sz * sz;
     const double sn = sx * nx + sy * ny + sz * nz;
     const double px = sx - sn * nx, py = sy - sn * ny, pz = sz - sn * nz;
@@ -302,14 +295,19 @@ void contact_law(std::size_t n, const LawConstants& c, const LawArrays& a) {
   }
 }
 
-// Fills the block's contact list up to a multiple of 8 with a harmless contact (particles 0 and
-// entry 0, a unit branch vector) and returns that count. Pass 2 then runs whole vectors only: its
-// scalar and 4-wide remainder loops took a quarter of its time with ~65 contacts per block.
-// Pass 3 reads only the first n.
-inline std::size_t pad_to_lanes(std::size_t n, ContactBatch& b) {
+// Fills the block's contact list up to a multiple of 8 with a harmless contact (the last
+// contact's row particle and entry, or particle 0 and entry 0 in an empty block; neighbour 0; a
+// unit branch vector) and returns that count. Pass 2 then runs whole vectors only: its scalar and
+// 4-wide remainder loops took a quarter of its time with ~65 contacts per block. The row and
+// entry keep the last group in order for copy_contact_inputs. Pass 3 reads only the first n.
+template <bool History>  // the law has history: pass 1 wrote the entries k
+std::size_t pad_to_lanes(std::size_t n, ContactBatch& b) {
   const std::size_t padded = (n + 7) & ~std::size_t{7};
+  const std::uint64_t row = n > 0 ? b.i[n - 1] : 0, entry = History && n > 0 ? b.k[n - 1] : 0;
   for (std::size_t q = n; q < padded; ++q) {
-    b.i[q] = b.j[q] = b.k[q] = 0;
+    b.i[q] = row;
+    b.k[q] = entry;
+    b.j[q] = 0;
     b.dx[q] = 1.0;
     b.dy[q] = b.dz[q] = 0.0;
     b.ai[q] = b.aj[q] = 1.0;
@@ -468,9 +466,8 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
   const double L = box.length, half = 0.5 * L;
   const LudingPairFactory pair_law(params);
   const LawConstants law(params, pair_law, TangentialLaw(params), dt);
-  const LawArrays arrays{b.i, b.j, b.k, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.vx.data(), p.vy.data(),
-                         p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), list.delta_max.data(),
-                         list.xi_x.data(), list.xi_y.data(), list.xi_z.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
+  const LawArrays arrays{b.j, b.dx, b.dy, b.dz, b.ai, b.aj, b.sliding_before, p.vx.data(), p.vy.data(),
+                         p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), b.fx, b.fy, b.fz, b.ti_x, b.ti_y,
                          b.ti_z, b.tj_x, b.tj_y, b.tj_z, b.delta, b.delta_max, b.xi_x, b.xi_y, b.xi_z, b.sliding,
                          b.f_normal, b.dashpot_n, b.dashpot_t, b.viscous, b.slip, b.virial};
   ScatterState state;
@@ -480,6 +477,11 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
       return ahead ? find_contacts_avx512<Friction, Plastic, true> : find_contacts_avx512<Friction, Plastic, false>;
     return ahead ? find_contacts_scalar<Friction, Plastic, true> : find_contacts_scalar<Friction, Plastic, false>;
   };
+  const ContactInputs inputs{p.vx.data(),         p.vy.data(),     p.vz.data(),     p.wx.data(),
+                             p.wy.data(),         p.wz.data(),     list.delta_max.data(), list.xi_x.data(),
+                             list.xi_y.data(),    list.xi_z.data(), p.size(),       list.j.size()};
+  const auto copy_inputs = cpu_has_avx512_inputs() ? copy_contact_inputs_avx512<Friction, Plastic>
+                                                   : copy_contact_inputs_portable<Friction, Plastic>;
   const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();
   std::size_t contacts = 0;
@@ -491,7 +493,9 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
     std::size_t gone = 0;
     const bool ahead = prefetch && block_end + kPrefetchAhead <= entries;
     const std::size_t n = find(ahead)(row_of, e, block_end, p, list, L, half, b, gone);
-    contact_law<Friction, Plastic, Budget>(pad_to_lanes(n, b), law, arrays);
+    const std::size_t lanes = pad_to_lanes<Friction || Plastic>(n, b);
+    copy_inputs(lanes, inputs, b);
+    contact_law<Friction, Plastic, Budget>(lanes, law, arrays);
     if (out.thread == 0)  // thread 0 (and one thread) never defers
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
     else
