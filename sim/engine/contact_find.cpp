@@ -90,9 +90,16 @@ MM_AVX512_FIND inline __m512d minimum_image8(__m512d d, __m512d L, __m512d half,
   return _mm512_mask_add_pd(d, _mm512_cmp_pd_mask(d, minus_half, _CMP_LT_OQ), d, L);
 }
 
-// a[index] on the lanes, zero on the others (which read nothing).
-MM_AVX512_FIND inline __m512d gather8(const double* a, __m256i index, __mmask8 lanes) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), lanes, index, a, 8);
+// a[index[0..7]] by 8 scalar loads: 3 x faster than vgatherdpd on Zen 4 (measured from L1 and
+// from memory, docs/performance.md, thirteenth round).
+MM_AVX512_FIND inline __m512d gather8(const double* a, const std::uint32_t* index) {
+  const __m128d a01 = _mm_loadh_pd(_mm_load_sd(a + index[0]), a + index[1]);
+  const __m128d a23 = _mm_loadh_pd(_mm_load_sd(a + index[2]), a + index[3]);
+  const __m128d a45 = _mm_loadh_pd(_mm_load_sd(a + index[4]), a + index[5]);
+  const __m128d a67 = _mm_loadh_pd(_mm_load_sd(a + index[6]), a + index[7]);
+  const __m256d low = _mm256_insertf128_pd(_mm256_castpd128_pd256(a01), a23, 1);
+  const __m256d high = _mm256_insertf128_pd(_mm256_castpd128_pd256(a45), a67, 1);
+  return _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(low), high, 1);
 }
 
 // The lanes of `keep` packed to the front of a register and stored at out: only the kept lanes
@@ -104,9 +111,9 @@ MM_AVX512_FIND inline void store_kept(std::uint64_t* out, __mmask8 keep, __mmask
   _mm512_mask_storeu_epi64(out, written, _mm512_maskz_compress_epi64(keep, v));
 }
 
-// Entries 8 at a time; the last, partial group with masked loads and gathers (masked-off lanes
-// read nothing). The same arithmetic as the scalar loop, in the same order, and no FMA: the same
-// branch vectors and the same decisions.
+// Entries 8 at a time; the last, partial group with masked loads (the lanes past its end are
+// computed on particle 0 and never kept). The same arithmetic as the scalar loop, in the same
+// order, and no FMA: the same branch vectors and the same decisions.
 template <bool Friction, bool Plastic, bool Prefetch>
 MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, std::uint32_t e, std::uint32_t e_end,
                                        const Particles& p, const NeighborList& list, double L, double half,
@@ -129,15 +136,22 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     const __mmask8 lanes = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
     const __m256i i = _mm256_maskz_loadu_epi32(lanes, row_of + k);
     const __m256i j = _mm256_maskz_loadu_epi32(lanes, neighbour + k);
+    // The lanes' indices for scalar loads: the list's own, or in the last, partial group a copy
+    // with particle 0 in the lanes past its end (read, never kept).
+    alignas(32) std::uint32_t tail_i[8], tail_j[8];
+    const std::uint32_t *is = row_of + k, *js = neighbour + k;
+    if (left < 8) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tail_i), i);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(tail_j), j);
+      is = tail_i, js = tail_j;
+    }
     if constexpr (Prefetch) {
-      alignas(32) std::uint32_t js[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(js), j);
       for (std::uint32_t q = 0; q < 8 && q < left; ++q)
         prefetch_for_entry<Friction>(neighbour, k + q, js[q], x, y, z, radius, later);
     }
     // The rows of 8 entries (in order, as in every list) usually lie within 8 particles of the
     // first (rows hold ~5 entries): their values then come from one load and a permute each, not
-    // a gather (docs/performance.md, thirteenth round).
+    // 8 scalar loads each.
     const std::uint32_t first_row = row_of[k], last_row = row_of[k + (left >= 8 ? 7 : left - 1)];
     __m512d xi, yi, zi, ai;
     if (last_row - first_row < 8 && first_row + 8 <= particles) {
@@ -148,15 +162,15 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
       zi = _mm512_maskz_permutexvar_pd(0xff, offset, _mm512_loadu_pd(z + first_row));
       ai = _mm512_maskz_permutexvar_pd(0xff, offset, _mm512_loadu_pd(radius + first_row));
     } else {
-      xi = gather8(x, i, lanes);
-      yi = gather8(y, i, lanes);
-      zi = gather8(z, i, lanes);
-      ai = gather8(radius, i, lanes);
+      xi = gather8(x, is);
+      yi = gather8(y, is);
+      zi = gather8(z, is);
+      ai = gather8(radius, is);
     }
-    const __m512d aj = gather8(radius, j, lanes);
-    const __m512d dx = minimum_image8(_mm512_sub_pd(xi, gather8(x, j, lanes)), vL, vhalf, vminus_half);
-    const __m512d dy = minimum_image8(_mm512_sub_pd(yi, gather8(y, j, lanes)), vL, vhalf, vminus_half);
-    const __m512d dz = minimum_image8(_mm512_sub_pd(zi, gather8(z, j, lanes)), vL, vhalf, vminus_half);
+    const __m512d aj = gather8(radius, js);
+    const __m512d dx = minimum_image8(_mm512_sub_pd(xi, gather8(x, js)), vL, vhalf, vminus_half);
+    const __m512d dy = minimum_image8(_mm512_sub_pd(yi, gather8(y, js)), vL, vhalf, vminus_half);
+    const __m512d dz = minimum_image8(_mm512_sub_pd(zi, gather8(z, js)), vL, vhalf, vminus_half);
     const __m512d r2 =
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d rsum = _mm512_add_pd(ai, aj);
