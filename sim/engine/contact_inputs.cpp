@@ -34,27 +34,30 @@ namespace {
 
 // The 8 lanes' indices, and how to read arrays at them: from the window [first, first + 16) by two
 // loads and a permute when every index is in it (unsigned: an index below first is not), else by
-// a gather.
+// 8 scalar loads (3 x faster than a vgatherdpd on Zen 4, contact_find.cpp).
 struct InOrder {
-  __m512i index, offset;
+  const std::uint64_t* index;
+  __m512i offset;
   std::uint64_t first;
   bool window;
 };
 
 MM_AVX512_INPUTS inline InOrder in_order(const std::uint64_t* index, std::size_t limit) {
   InOrder r;
-  r.index = _mm512_load_si512(index);
+  r.index = index;
   r.first = index[0];
-  r.offset = _mm512_sub_epi64(r.index, _mm512_set1_epi64(static_cast<long long>(r.first)));
+  r.offset = _mm512_sub_epi64(_mm512_load_si512(index), _mm512_set1_epi64(static_cast<long long>(r.first)));
   r.window = r.first + 16 <= limit && _mm512_cmpge_epu64_mask(r.offset, _mm512_set1_epi64(16)) == 0;
   return r;
 }
 
 MM_AVX512_INPUTS inline void copy8(const double* from, const InOrder& at, double* to) {
-  const __m512d v = at.window ? _mm512_permutex2var_pd(_mm512_loadu_pd(from + at.first), at.offset,
-                                                       _mm512_loadu_pd(from + at.first + 8))
-                              : _mm512_mask_i64gather_pd(_mm512_setzero_pd(), 0xff, at.index, from, 8);
-  _mm512_store_pd(to, v);
+  if (at.window) {
+    _mm512_store_pd(to, _mm512_permutex2var_pd(_mm512_loadu_pd(from + at.first), at.offset,
+                                               _mm512_loadu_pd(from + at.first + 8)));
+  } else {
+    for (int lane = 0; lane < 8; ++lane) to[lane] = from[at.index[lane]];
+  }
 }
 
 template <bool Friction, bool Plastic>
