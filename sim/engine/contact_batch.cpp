@@ -7,6 +7,7 @@
 #include "sim/contact/tangential_spring.hpp"
 #include "sim/engine/contact_find.hpp"
 #include "sim/engine/contact_inputs.hpp"
+#include "sim/engine/history_write.hpp"
 #include "sim/engine/simd_clones.hpp"
 
 namespace mm::sim {
@@ -344,12 +345,13 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
   }
 }
 
-// Pass 3: forces, torques and history of the block's n contacts, serially in list order,
-// summing exactly as the one-pass loop does. Local __restrict pointers: through the target
+// Pass 3: forces, torques and the energy sums of the block's n contacts, serially in list order,
+// summing exactly as the one-pass loop does (the history goes back to the list after it:
+// history_write.hpp). Local __restrict pointers: through the target
 // every force store could alias the block.
 // Defers: a thread above the first, which may have to defer contributions (ForceTarget).
 template <bool Friction, bool Plastic, bool Budget, bool Defers>
-[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& __restrict b, NeighborList& list,
+[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& __restrict b, const NeighborList& list,
                                         const LudingPairFactory& pair_law, const ForceTarget& out,
                                         ScatterState& state) {
   if (n == 0) return;
@@ -359,11 +361,7 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
   double* __restrict tx = out.tx;
   double* __restrict ty = out.ty;
   double* __restrict tz = out.tz;
-  double* __restrict delta_max = list.delta_max.data();
-  double* __restrict xi_x = list.xi_x.data();
-  double* __restrict xi_y = list.xi_y.data();
-  double* __restrict xi_z = list.xi_z.data();
-  std::uint8_t* __restrict sliding = list.sliding.data();
+  const double* __restrict delta_max = list.delta_max.data();
   const std::uint16_t* __restrict first = out.first;
   const std::uint16_t thread = out.thread;
   ScatterState s = state;
@@ -372,7 +370,7 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
   double fxi = s.fxi, fyi = s.fyi, fzi = s.fzi, txi = s.txi, tyi = s.tyi, tzi = s.tzi;
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t i = b.i[q];
-    const std::uint64_t j = b.j[q], k = b.k[q];
+    const std::uint64_t j = b.j[q];
     if (i != current) {
       if (Defers && out.defers(current)) {
         out.defer<Friction>(current, fxi, fyi, fzi, txi, tyi, tzi);
@@ -389,13 +387,12 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
       fxi = fyi = fzi = txi = tyi = tzi = 0.0;
       current = i;
     }
-    if constexpr (Plastic) {
-      const double before = delta_max[k], after = b.delta_max[q];
-      if (Budget && after != before) {
+    if constexpr (Plastic && Budget) {  // the list still holds delta_max before the step (write_history)
+      const double before = delta_max[b.k[q]], after = b.delta_max[q];
+      if (after != before) {
         const double ai = b.ai[q], aj = b.aj[q];
         s.slip_dissipation += pair_law(ai * aj / (ai + aj)).plastic_dissipation(b.delta[q], before, after);
       }
-      delta_max[k] = after;
     }
     if constexpr (Budget) {
       s.dashpot_power += b.dashpot_n[q];
@@ -406,10 +403,6 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
         s.dashpot_power += b.dashpot_t[q];
         s.slip_dissipation += b.slip[q];
       }
-      sliding[k] = b.sliding[q] != 0.0;
-      xi_x[k] = b.xi_x[q];
-      xi_y[k] = b.xi_y[q];
-      xi_z[k] = b.xi_z[q];
       txi -= b.ti_x[q];
       tyi -= b.ti_y[q];
       tzi -= b.ti_z[q];
@@ -444,19 +437,6 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
   state = s;
 }
 
-// Entries out of contact forget their history.
-template <bool Friction, bool Plastic>
-void forget_history(std::size_t gone, const ContactBatch& b, NeighborList& list) {
-  for (std::size_t g = 0; g < gone; ++g) {
-    const std::uint32_t k = b.gone[g];
-    if constexpr (Plastic) list.delta_max[k] = 0.0;
-    if constexpr (Friction) {
-      list.xi_x[k] = list.xi_y[k] = list.xi_z[k] = 0.0;
-      list.sliding[k] = 0;
-    }
-  }
-}
-
 }  // namespace
 
 template <bool Friction, bool Plastic, bool Budget>
@@ -482,6 +462,13 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                              list.xi_y.data(),    list.xi_z.data(), p.size(),       list.j.size()};
   const auto copy_inputs = cpu_has_avx512_inputs() ? copy_contact_inputs_avx512<Friction, Plastic>
                                                    : copy_contact_inputs_portable<Friction, Plastic>;
+  // The history back to the list: with pass 1 in AVX-512, 8 entries per store (its masks).
+  const auto write_history = [avx512 = cpu_has_avx512_find() && cpu_has_avx512_history_write()] {
+    if constexpr (Friction || Plastic)
+      return avx512 ? write_history_avx512<Friction, Plastic> : write_history_portable<Friction, Plastic>;
+    else
+      return nullptr;
+  }();
   const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();
   std::size_t contacts = 0;
@@ -500,7 +487,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
     else
       scatter_contacts<Friction, Plastic, Budget, true>(n, b, list, pair_law, out, state);
-    forget_history<Friction, Plastic>(gone, b, list);
+    if constexpr (Friction || Plastic) write_history(e, block_end, n, gone, b, list);
     contacts += n;
     e = block_end;
   }

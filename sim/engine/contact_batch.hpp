@@ -65,6 +65,8 @@ struct ContactBatch {
   alignas(64) double virial[kEntries];
   // list entries of the block that are not in contact: their history is forgotten
   alignas(64) std::uint32_t gone[kEntries];
+  // with history: bit q of touching[g] says whether the block's entry 8 g + q touches (pass 1)
+  alignas(64) std::uint8_t touching[kEntries / 8];
 };
 
 // From this many particles pass 1 prefetches what the force loop reads and writes of each

@@ -48,6 +48,9 @@ std::size_t find_contacts_scalar(const std::uint32_t* __restrict row_of, std::ui
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
   std::size_t n = 0, m = 0;
+  if constexpr (Friction || Plastic) {
+    for (std::uint32_t g = 0; g < (e_end - e + 7) / 8; ++g) b.touching[g] = 0;
+  }
   for (std::uint32_t k = e; k < e_end; ++k) {
     const std::uint32_t i = row_of[k], j = neighbour[k];
     if constexpr (Prefetch) prefetch_for_entry<Friction>(neighbour, k, j, x, y, z, radius, later);
@@ -72,6 +75,7 @@ std::size_t find_contacts_scalar(const std::uint32_t* __restrict row_of, std::ui
       b.k[n] = k;
       b.gone[m] = k;
       m += !touching;
+      b.touching[(k - e) / 8] |= static_cast<std::uint8_t>(touching << ((k - e) % 8));
     }
     if constexpr (Friction) b.sliding_before[n] = sliding[k];
     n += touching;
@@ -186,6 +190,7 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     store_kept(b.ai + n, touching, written, ai);
     store_kept(b.aj + n, touching, written, aj);
     if constexpr (kHistory) {
+      b.touching[(k - e) / 8] = touching;
       store_kept(b.k + n, touching, written, _mm512_add_epi64(_mm512_set1_epi64(k), lane));
       const __mmask8 out = static_cast<__mmask8>(lanes & ~touching);
       const unsigned out_count = static_cast<unsigned>(__builtin_popcount(out));

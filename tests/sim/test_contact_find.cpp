@@ -1,10 +1,10 @@
 // Pass 1 of the batched force loop (sim/engine/contact_find): the AVX-512 loop writes exactly the
 // block the scalar loop writes (the same contacts in the same order, the same branch vectors
-// bit for bit, the same entries out of contact), for every variant of the law, with and without
-// prefetching, for every run length (whole groups of 8 and the masked rest), pairs across the
-// faces of the box, pairs exactly at contact (not touching: the test is strict) and a NaN
-// position (touching, as in the one-pass loop). The whole force loop is checked against the
-// one-pass loop in test_contact_batch.cpp.
+// bit for bit, the same entries out of contact and masks of them), for every variant of the law,
+// with and without prefetching, for every run length (whole groups of 8 and the masked rest),
+// pairs across the faces of the box, pairs exactly at contact (not touching: the test is strict)
+// and a NaN position (touching, as in the one-pass loop). The whole force loop is checked against
+// the one-pass loop in test_contact_batch.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -111,6 +111,9 @@ void expect_same_blocks(const Scene& s, std::size_t& contacts_seen, std::size_t&
         }
       }
       for (std::size_t g = 0; g < gone_scalar; ++g) ASSERT_EQ(scalar->gone[g], vector->gone[g]) << g;
+      if constexpr (Friction || Plastic) {  // which entries touch, for the history write
+        for (std::uint32_t g = 0; g < (length + 7) / 8; ++g) ASSERT_EQ(scalar->touching[g], vector->touching[g]) << g;
+      }
       contacts_seen += n;
       gone_seen += gone_scalar;
     }
