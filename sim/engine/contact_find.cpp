@@ -3,6 +3,7 @@
 #include <immintrin.h>
 
 #include "sim/engine/periodic_cube.hpp"
+#include "sim/engine/scattered_load.hpp"
 
 namespace mm::sim {
 
@@ -94,18 +95,6 @@ MM_AVX512_FIND inline __m512d minimum_image8(__m512d d, __m512d L, __m512d half,
   return _mm512_mask_add_pd(d, _mm512_cmp_pd_mask(d, minus_half, _CMP_LT_OQ), d, L);
 }
 
-// a[index[0..7]] by 8 scalar loads: 3 x faster than vgatherdpd on Zen 4 (measured from L1 and
-// from memory, docs/performance.md, thirteenth round).
-MM_AVX512_FIND inline __m512d gather8(const double* a, const std::uint32_t* index) {
-  const __m128d a01 = _mm_loadh_pd(_mm_load_sd(a + index[0]), a + index[1]);
-  const __m128d a23 = _mm_loadh_pd(_mm_load_sd(a + index[2]), a + index[3]);
-  const __m128d a45 = _mm_loadh_pd(_mm_load_sd(a + index[4]), a + index[5]);
-  const __m128d a67 = _mm_loadh_pd(_mm_load_sd(a + index[6]), a + index[7]);
-  const __m256d low = _mm256_insertf128_pd(_mm256_castpd128_pd256(a01), a23, 1);
-  const __m256d high = _mm256_insertf128_pd(_mm256_castpd128_pd256(a45), a67, 1);
-  return _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(low), high, 1);
-}
-
 // The lanes of `keep` packed to the front of a register and stored at out: only the kept lanes
 // are written (a masked store; a compressing store to memory is slow on some AMD cores).
 MM_AVX512_FIND inline void store_kept(double* out, __mmask8 keep, __mmask8 written, __m512d v) {
@@ -166,15 +155,15 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
       zi = _mm512_maskz_permutexvar_pd(0xff, offset, _mm512_loadu_pd(z + first_row));
       ai = _mm512_maskz_permutexvar_pd(0xff, offset, _mm512_loadu_pd(radius + first_row));
     } else {
-      xi = gather8(x, is);
-      yi = gather8(y, is);
-      zi = gather8(z, is);
-      ai = gather8(radius, is);
+      xi = scattered_load8(x, is);
+      yi = scattered_load8(y, is);
+      zi = scattered_load8(z, is);
+      ai = scattered_load8(radius, is);
     }
-    const __m512d aj = gather8(radius, js);
-    const __m512d dx = minimum_image8(_mm512_sub_pd(xi, gather8(x, js)), vL, vhalf, vminus_half);
-    const __m512d dy = minimum_image8(_mm512_sub_pd(yi, gather8(y, js)), vL, vhalf, vminus_half);
-    const __m512d dz = minimum_image8(_mm512_sub_pd(zi, gather8(z, js)), vL, vhalf, vminus_half);
+    const __m512d aj = scattered_load8(radius, js);
+    const __m512d dx = minimum_image8(_mm512_sub_pd(xi, scattered_load8(x, js)), vL, vhalf, vminus_half);
+    const __m512d dy = minimum_image8(_mm512_sub_pd(yi, scattered_load8(y, js)), vL, vhalf, vminus_half);
+    const __m512d dz = minimum_image8(_mm512_sub_pd(zi, scattered_load8(z, js)), vL, vhalf, vminus_half);
     const __m512d r2 =
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d rsum = _mm512_add_pd(ai, aj);

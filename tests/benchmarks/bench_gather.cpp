@@ -11,6 +11,8 @@
 #include <random>
 #include <vector>
 
+#include "sim/engine/scattered_load.hpp"
+
 namespace {
 
 enum class Read { gather, scalar_loads, load_permute };
@@ -20,15 +22,8 @@ __attribute__((target("avx512f"))) inline __m512d read8(const double* a, const s
     case Read::gather:
       return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff,
                                       _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index)), a, 8);
-    case Read::scalar_loads: {
-      const __m128d a01 = _mm_loadh_pd(_mm_load_sd(a + index[0]), a + index[1]);
-      const __m128d a23 = _mm_loadh_pd(_mm_load_sd(a + index[2]), a + index[3]);
-      const __m128d a45 = _mm_loadh_pd(_mm_load_sd(a + index[4]), a + index[5]);
-      const __m128d a67 = _mm_loadh_pd(_mm_load_sd(a + index[6]), a + index[7]);
-      const __m256d low = _mm256_insertf128_pd(_mm256_castpd128_pd256(a01), a23, 1);
-      const __m256d high = _mm256_insertf128_pd(_mm256_castpd128_pd256(a45), a67, 1);
-      return _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(low), high, 1);
-    }
+    case Read::scalar_loads:
+      return mm::sim::scattered_load8(a, index);  // the engine's own
     case Read::load_permute: {  // the window starts at the first index, rounded down to 8
       const std::uint32_t first = index[0] & ~7u;
       const __m512i offset = _mm512_maskz_cvtepu32_epi64(
