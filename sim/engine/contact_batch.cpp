@@ -462,8 +462,8 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
                              list.xi_y.data(),    list.xi_z.data(), p.size(),       list.j.size()};
   const auto copy_inputs = cpu_has_avx512_inputs() ? copy_contact_inputs_avx512<Friction, Plastic>
                                                    : copy_contact_inputs_portable<Friction, Plastic>;
-  // The history back to the list: with pass 1 in AVX-512, 8 entries per store (its masks).
-  const auto write_history = [avx512 = cpu_has_avx512_find() && cpu_has_avx512_history_write()] {
+  // The history back to the list, from pass 1's masks: in AVX-512 8 entries per store.
+  const auto write_history = [avx512 = cpu_has_avx512_history_write()] {
     if constexpr (Friction || Plastic)
       return avx512 ? write_history_avx512<Friction, Plastic> : write_history_portable<Friction, Plastic>;
     else
@@ -477,9 +477,8 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
     const std::uint32_t block_end = e_end - e > ContactBatch::kEntries
                                         ? e + static_cast<std::uint32_t>(ContactBatch::kEntries)
                                         : e_end;
-    std::size_t gone = 0;
     const bool ahead = prefetch && block_end + kPrefetchAhead <= entries;
-    const std::size_t n = find(ahead)(row_of, e, block_end, p, list, L, half, b, gone);
+    const std::size_t n = find(ahead)(row_of, e, block_end, p, list, L, half, b);
     const std::size_t lanes = pad_to_lanes<Friction || Plastic>(n, b);
     copy_inputs(lanes, inputs, b);
     contact_law<Friction, Plastic, Budget>(lanes, law, arrays);
@@ -487,7 +486,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
       scatter_contacts<Friction, Plastic, Budget, false>(n, b, list, pair_law, out, state);
     else
       scatter_contacts<Friction, Plastic, Budget, true>(n, b, list, pair_law, out, state);
-    if constexpr (Friction || Plastic) write_history(e, block_end, n, gone, b, list);
+    if constexpr (Friction || Plastic) write_history(e, block_end, b, list);
     contacts += n;
     e = block_end;
   }

@@ -63,9 +63,8 @@ struct ContactBatch {
   alignas(64) double viscous[kEntries];
   alignas(64) double slip[kEntries];
   alignas(64) double virial[kEntries];
-  // list entries of the block that are not in contact: their history is forgotten
-  alignas(64) std::uint32_t gone[kEntries];
-  // with history: bit q of touching[g] says whether the block's entry 8 g + q touches (pass 1)
+  // with history: bit q of touching[g] says whether the block's entry 8 g + q touches (pass 1);
+  // the entries that do not are cleared when the history goes back to the list
   alignas(64) std::uint8_t touching[kEntries / 8];
 };
 

@@ -40,7 +40,7 @@ template <bool Friction>
 template <bool Friction, bool Plastic, bool Prefetch>
 std::size_t find_contacts_scalar(const std::uint32_t* __restrict row_of, std::uint32_t e, std::uint32_t e_end,
                                  const Particles& p, const NeighborList& list, double L, double half,
-                                 ContactBatch& __restrict b, std::size_t& gone) {
+                                 ContactBatch& __restrict b) {
   const LaterPassArrays later(p);
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
@@ -48,7 +48,7 @@ std::size_t find_contacts_scalar(const std::uint32_t* __restrict row_of, std::ui
   const double* __restrict radius = p.radius.data();
   const std::uint32_t* __restrict neighbour = list.j.data();
   const std::uint8_t* __restrict sliding = list.sliding.data();
-  std::size_t n = 0, m = 0;
+  std::size_t n = 0;
   if constexpr (Friction || Plastic) {
     for (std::uint32_t g = 0; g < (e_end - e + 7) / 8; ++g) b.touching[g] = 0;
   }
@@ -74,14 +74,11 @@ std::size_t find_contacts_scalar(const std::uint32_t* __restrict row_of, std::ui
     const bool touching = !(r2 >= rsum * rsum);  // NaN counts as touching, as in force_rows
     if constexpr (Friction || Plastic) {  // only a law with history needs the entry's index
       b.k[n] = k;
-      b.gone[m] = k;
-      m += !touching;
       b.touching[(k - e) / 8] |= static_cast<std::uint8_t>(touching << ((k - e) % 8));
     }
     if constexpr (Friction) b.sliding_before[n] = sliding[k];
     n += touching;
   }
-  gone = m;
   return n;
 }
 
@@ -110,7 +107,7 @@ MM_AVX512_FIND inline void store_kept(std::uint64_t* out, __mmask8 keep, __mmask
 template <bool Friction, bool Plastic, bool Prefetch>
 MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, std::uint32_t e, std::uint32_t e_end,
                                        const Particles& p, const NeighborList& list, double L, double half,
-                                       ContactBatch& __restrict b, std::size_t& gone) {
+                                       ContactBatch& __restrict b) {
   constexpr bool kHistory = Friction || Plastic;
   const LaterPassArrays later(p);
   const double* __restrict x = p.x.data();
@@ -122,8 +119,7 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
   const std::size_t particles = p.size();
   const __m512d vL = _mm512_set1_pd(L), vhalf = _mm512_set1_pd(half), vminus_half = _mm512_set1_pd(-half);
   const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
-  const __m256i lane32 = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
-  std::size_t n = 0, m = 0;
+  std::size_t n = 0;
   for (std::uint32_t k = e; k < e_end; k += 8) {
     const std::uint32_t left = e_end - k;
     const __mmask8 lanes = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
@@ -181,12 +177,6 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     if constexpr (kHistory) {
       b.touching[(k - e) / 8] = touching;
       store_kept(b.k + n, touching, written, _mm512_add_epi64(_mm512_set1_epi64(k), lane));
-      const __mmask8 out = static_cast<__mmask8>(lanes & ~touching);
-      const unsigned out_count = static_cast<unsigned>(__builtin_popcount(out));
-      const __m256i entries = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane32);
-      _mm256_mask_storeu_epi32(b.gone + m, static_cast<__mmask8>((1u << out_count) - 1u),
-                               _mm256_maskz_compress_epi32(out, entries));
-      m += out_count;
     }
     if constexpr (Friction) {
       const __m128i state = _mm_maskz_loadu_epi8(lanes, sliding + k);
@@ -195,7 +185,6 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     }
     n += kept;
   }
-  gone = m;
   return n;
 }
 
@@ -208,8 +197,8 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
 template <bool Friction, bool Plastic, bool Prefetch>
 std::size_t find_contacts_avx512(const std::uint32_t* row_of, std::uint32_t e, std::uint32_t e_end,
                                  const Particles& p, const NeighborList& list, double L, double half,
-                                 ContactBatch& b, std::size_t& gone) {
-  return avx512_find<Friction, Plastic, Prefetch>(row_of, e, e_end, p, list, L, half, b, gone);
+                                 ContactBatch& b) {
+  return avx512_find<Friction, Plastic, Prefetch>(row_of, e, e_end, p, list, L, half, b);
 }
 
 bool cpu_has_avx512_find() {
@@ -221,10 +210,10 @@ bool cpu_has_avx512_find() {
 #define MM_FIND_CONTACTS(F, P, A)                                                                               \
   template std::size_t find_contacts_scalar<F, P, A>(const std::uint32_t*, std::uint32_t, std::uint32_t,      \
                                                      const Particles&, const NeighborList&, double, double,    \
-                                                     ContactBatch&, std::size_t&);                             \
+                                                     ContactBatch&);                                           \
   template std::size_t find_contacts_avx512<F, P, A>(const std::uint32_t*, std::uint32_t, std::uint32_t,      \
                                                      const Particles&, const NeighborList&, double, double,    \
-                                                     ContactBatch&, std::size_t&);
+                                                     ContactBatch&);
 MM_FIND_CONTACTS(true, true, true)
 MM_FIND_CONTACTS(true, true, false)
 MM_FIND_CONTACTS(true, false, true)

@@ -19,18 +19,17 @@ inline constexpr std::uint32_t kPrefetchAhead = 16;  // about 5 rows
 // List entries [e, e_end) (row_of[k]: the row that holds entry k, nondecreasing in k as in
 // every list; the AVX-512 loop relies on it): the touching entries go to
 // b's contact list (i, j, branch vector, radii; with history the entry k, with friction the
-// Coulomb state), the others to b.gone (only with history). Returns the number of contacts; gone
-// is set to the number of entries out of contact, and with history b.touching to which entries
-// touch. Only the first n contacts and the first gone entries are defined. With Prefetch the
-// list must have kPrefetchAhead entries after e_end.
+// Coulomb state), and with history b.touching says which entries touch. Returns the number of
+// contacts n; only the first n are defined. With Prefetch the list must have kPrefetchAhead
+// entries after e_end.
 template <bool Friction, bool Plastic, bool Prefetch>
 std::size_t find_contacts_scalar(const std::uint32_t* row_of, std::uint32_t e, std::uint32_t e_end,
                                  const Particles& p, const NeighborList& list, double L, double half,
-                                 ContactBatch& b, std::size_t& gone);
+                                 ContactBatch& b);
 template <bool Friction, bool Plastic, bool Prefetch>
 std::size_t find_contacts_avx512(const std::uint32_t* row_of, std::uint32_t e, std::uint32_t e_end,
                                  const Particles& p, const NeighborList& list, double L, double half,
-                                 ContactBatch& b, std::size_t& gone);
+                                 ContactBatch& b);
 bool cpu_has_avx512_find();  // AVX-512 F, VL and BW
 
 }  // namespace mm::sim

@@ -5,29 +5,29 @@
 namespace mm::sim {
 
 template <bool Friction, bool Plastic>
-void write_history_portable(std::uint32_t, std::uint32_t, std::size_t n, std::size_t gone, const ContactBatch& b,
-                            NeighborList& list) {
+void write_history_portable(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list) {
   double* __restrict delta_max = list.delta_max.data();
   double* __restrict xi_x = list.xi_x.data();
   double* __restrict xi_y = list.xi_y.data();
   double* __restrict xi_z = list.xi_z.data();
   std::uint8_t* __restrict sliding = list.sliding.data();
-  for (std::size_t q = 0; q < n; ++q) {
-    const std::uint64_t k = b.k[q];
-    if constexpr (Plastic) delta_max[k] = b.delta_max[q];
-    if constexpr (Friction) {
-      sliding[k] = b.sliding[q] != 0.0;
-      xi_x[k] = b.xi_x[q];
-      xi_y[k] = b.xi_y[q];
-      xi_z[k] = b.xi_z[q];
-    }
-  }
-  for (std::size_t g = 0; g < gone; ++g) {
-    const std::uint32_t k = b.gone[g];
-    if constexpr (Plastic) delta_max[k] = 0.0;
-    if constexpr (Friction) {
-      xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
-      sliding[k] = 0;
+  std::size_t q = 0;  // the next contact
+  for (std::uint32_t k = e; k < e_end; ++k) {
+    if ((b.touching[(k - e) / 8] >> ((k - e) % 8)) & 1u) {
+      if constexpr (Plastic) delta_max[k] = b.delta_max[q];
+      if constexpr (Friction) {
+        sliding[k] = b.sliding[q] != 0.0;
+        xi_x[k] = b.xi_x[q];
+        xi_y[k] = b.xi_y[q];
+        xi_z[k] = b.xi_z[q];
+      }
+      ++q;
+    } else {  // out of contact: the history is forgotten
+      if constexpr (Plastic) delta_max[k] = 0.0;
+      if constexpr (Friction) {
+        xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
+        sliding[k] = 0;
+      }
     }
   }
 }
@@ -80,8 +80,7 @@ MM_AVX512_HISTORY void avx512_write(std::uint32_t e, std::uint32_t e_end, const 
 
 // A function of its own: a template's target attribute must be on its first declaration.
 template <bool Friction, bool Plastic>
-void write_history_avx512(std::uint32_t e, std::uint32_t e_end, std::size_t, std::size_t, const ContactBatch& b,
-                          NeighborList& list) {
+void write_history_avx512(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list) {
   avx512_write<Friction, Plastic>(e, e_end, b, list);
 }
 
@@ -92,10 +91,8 @@ bool cpu_has_avx512_history_write() {
 }
 
 #define MM_WRITE_HISTORY(F, P)                                                                            \
-  template void write_history_portable<F, P>(std::uint32_t, std::uint32_t, std::size_t, std::size_t,     \
-                                             const ContactBatch&, NeighborList&);                         \
-  template void write_history_avx512<F, P>(std::uint32_t, std::uint32_t, std::size_t, std::size_t,       \
-                                           const ContactBatch&, NeighborList&);
+  template void write_history_portable<F, P>(std::uint32_t, std::uint32_t, const ContactBatch&, NeighborList&); \
+  template void write_history_avx512<F, P>(std::uint32_t, std::uint32_t, const ContactBatch&, NeighborList&);
 MM_WRITE_HISTORY(true, true)
 MM_WRITE_HISTORY(true, false)
 MM_WRITE_HISTORY(false, true)

@@ -2,7 +2,7 @@
 // After pass 3 of the batched force loop (contact_batch.hpp): the block's contact history goes
 // back to the list. A touching entry takes its contact's new delta_max, spring and Coulomb state;
 // an entry out of contact is cleared. Two implementations that leave the list the same bit for
-// bit: a portable one, contact by contact and then the entries out of contact, and one with
+// bit: a portable one, entry by entry, and one with
 // AVX-512 that writes 8 entries per store, expanding the contacts' values into the touching lanes
 // of each group (b.touching, from pass 1) and zeros into the others.
 
@@ -14,13 +14,11 @@
 
 namespace mm::sim {
 
-// The block of entries [e, e_end) that pass 1 found n contacts in (gone out of contact).
+// The block of entries [e, e_end), its contacts in order and b.touching as pass 1 left them.
 template <bool Friction, bool Plastic>
-void write_history_portable(std::uint32_t e, std::uint32_t e_end, std::size_t n, std::size_t gone,
-                            const ContactBatch& b, NeighborList& list);
+void write_history_portable(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list);
 template <bool Friction, bool Plastic>
-void write_history_avx512(std::uint32_t e, std::uint32_t e_end, std::size_t n, std::size_t gone,
-                          const ContactBatch& b, NeighborList& list);
+void write_history_avx512(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list);
 bool cpu_has_avx512_history_write();  // AVX-512 F, VL and BW (as pass 1's)
 
 }  // namespace mm::sim

@@ -83,18 +83,16 @@ Scene make_scene(std::size_t particles, std::size_t entries, std::mt19937& rng) 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 template <bool Friction, bool Plastic, bool Prefetch>
-void expect_same_blocks(const Scene& s, std::size_t& contacts_seen, std::size_t& gone_seen) {
+void expect_same_blocks(const Scene& s, std::size_t& contacts_seen, std::size_t& apart_seen) {
   const auto scalar = std::make_unique<ContactBatch>(), vector = std::make_unique<ContactBatch>();
   const std::uint32_t limit = static_cast<std::uint32_t>(s.list.j.size() - (Prefetch ? kPrefetchAhead : 0));
   for (std::uint32_t e = 0; e < 24; e += 3) {
     for (std::uint32_t length = 0; length <= ContactBatch::kEntries && e + length <= limit; ++length) {
-      std::size_t gone_scalar = 0, gone_vector = 0;
-      const std::size_t n = find_contacts_scalar<Friction, Plastic, Prefetch>(
-          s.row_of.data(), e, e + length, s.p, s.list, kL, 0.5 * kL, *scalar, gone_scalar);
+      const std::size_t n = find_contacts_scalar<Friction, Plastic, Prefetch>(s.row_of.data(), e, e + length, s.p,
+                                                                              s.list, kL, 0.5 * kL, *scalar);
       const std::size_t n_vector = find_contacts_avx512<Friction, Plastic, Prefetch>(
-          s.row_of.data(), e, e + length, s.p, s.list, kL, 0.5 * kL, *vector, gone_vector);
+          s.row_of.data(), e, e + length, s.p, s.list, kL, 0.5 * kL, *vector);
       ASSERT_EQ(n, n_vector) << "entries " << e << " + " << length;
-      ASSERT_EQ(gone_scalar, gone_vector) << "entries " << e << " + " << length;
       for (std::size_t q = 0; q < n; ++q) {
         ASSERT_EQ(scalar->i[q], vector->i[q]) << q;
         ASSERT_EQ(scalar->j[q], vector->j[q]) << q;
@@ -110,12 +108,11 @@ void expect_same_blocks(const Scene& s, std::size_t& contacts_seen, std::size_t&
           ASSERT_TRUE(same_bits(scalar->sliding_before[q], vector->sliding_before[q])) << q;
         }
       }
-      for (std::size_t g = 0; g < gone_scalar; ++g) ASSERT_EQ(scalar->gone[g], vector->gone[g]) << g;
       if constexpr (Friction || Plastic) {  // which entries touch, for the history write
         for (std::uint32_t g = 0; g < (length + 7) / 8; ++g) ASSERT_EQ(scalar->touching[g], vector->touching[g]) << g;
+        apart_seen += length - n;
       }
       contacts_seen += n;
-      gone_seen += gone_scalar;
     }
   }
 }
@@ -131,11 +128,9 @@ TEST(ContactFind, Avx512WritesTheScalarLoopsBlock) {
   // contact (apart), and across it overlapping (touching, dx = 0.25 - 15.875 + 16): the cases
   // the comparison below is about, as the scalar loop decides them.
   const auto b = std::make_unique<ContactBatch>();
-  std::size_t gone = 0;
-  const std::size_t n =
-      find_contacts_scalar<true, true, false>(s.row_of.data(), 0, 3, s.p, s.list, kL, 0.5 * kL, *b, gone);
+  const std::size_t n = find_contacts_scalar<true, true, false>(s.row_of.data(), 0, 3, s.p, s.list, kL, 0.5 * kL, *b);
   EXPECT_EQ(n, 1u);
-  EXPECT_EQ(gone, 2u);
+  EXPECT_EQ(b->touching[0], 0b100u);  // entries 0 and 1 apart
   EXPECT_EQ(b->k[0], 2u);
   EXPECT_TRUE(same_bits(b->dx[0], 0.375)) << "dx " << b->dx[0];
   std::size_t contacts = 0, out = 0;

@@ -32,12 +32,11 @@ NeighborList random_history(std::mt19937& rng) {
 }
 
 // The block pass 1 would leave for entries [e, e_end) where entry k touches with probability p
-// (1 in every entry if p >= 1): contacts' entries, the others in gone, the masks, new values.
-void make_block(ContactBatch& b, std::uint32_t e, std::uint32_t e_end, double p, std::size_t& n, std::size_t& gone,
-                std::mt19937& rng) {
+// (1 in every entry if p >= 1): contacts' entries, the masks, new values. Returns the contacts.
+std::size_t make_block(ContactBatch& b, std::uint32_t e, std::uint32_t e_end, double p, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> value(0.0, 1.0);
-  n = gone = 0;
+  std::size_t n = 0;
   std::memset(b.touching, 0, sizeof b.touching);
   for (std::uint32_t k = e; k < e_end; ++k) {
     const bool touching = u(rng) < p;
@@ -50,10 +49,9 @@ void make_block(ContactBatch& b, std::uint32_t e, std::uint32_t e_end, double p,
       b.sliding[n] = n % 5 == 2 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(n % 2);
       b.touching[(k - e) / 8] |= static_cast<std::uint8_t>(1u << ((k - e) % 8));
       ++n;
-    } else {
-      b.gone[gone++] = k;
     }
   }
+  return n;
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
@@ -68,11 +66,10 @@ void expect_same_lists(std::size_t& written) {
   for (const double p : {0.0, 0.3, 0.6, 1.0}) {
     for (std::uint32_t e : {0u, 5u, 200u}) {
       for (std::uint32_t length = 0; length <= ContactBatch::kEntries; ++length) {
-        std::size_t n = 0, gone = 0;
-        make_block(*b, e, e + length, p, n, gone, rng);
+        const std::size_t n = make_block(*b, e, e + length, p, rng);
         NeighborList portable = before, vector = before;
-        write_history_portable<Friction, Plastic>(e, e + length, n, gone, *b, portable);
-        write_history_avx512<Friction, Plastic>(e, e + length, n, gone, *b, vector);
+        write_history_portable<Friction, Plastic>(e, e + length, *b, portable);
+        write_history_avx512<Friction, Plastic>(e, e + length, *b, vector);
         ASSERT_TRUE(same_bits(portable.delta_max, vector.delta_max)) << e << " + " << length << ", p " << p;
         ASSERT_TRUE(same_bits(portable.xi_x, vector.xi_x)) << e << " + " << length << ", p " << p;
         ASSERT_TRUE(same_bits(portable.xi_y, vector.xi_y)) << e << " + " << length << ", p " << p;
