@@ -68,9 +68,4 @@ __attribute__((target("avx512f,avx512vl"))) std::size_t scan_members_avx512(
   return m;
 }
 
-bool cpu_has_avx512_scan() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  return has;
-}
-
 }  // namespace mm::sim

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sim/engine/cpu_avx512.hpp"
+
 namespace mm::sim {
 
 // Particle a and its reach (radius plus skin), and the binned members' coordinates, radii and
@@ -29,6 +31,6 @@ std::size_t scan_members_scalar(const ScanQuery& q, const BinnedMembers& b, std:
                                 std::uint32_t end, std::uint32_t* out, std::size_t m);
 std::size_t scan_members_avx512(const ScanQuery& q, const BinnedMembers& b, std::uint32_t begin,
                                 std::uint32_t end, std::uint32_t* out, std::size_t m);
-bool cpu_has_avx512_scan();  // AVX-512 F and VL
+inline bool cpu_has_avx512_scan() { return cpu_avx512().f && cpu_avx512().vl; }
 
 }  // namespace mm::sim

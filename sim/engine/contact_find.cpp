@@ -201,12 +201,6 @@ std::size_t find_contacts_avx512(const std::uint32_t* row_of, std::uint32_t e, s
   return avx512_find<Friction, Plastic, Prefetch>(row_of, e, e_end, p, list, L, half, b);
 }
 
-bool cpu_has_avx512_find() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw");
-  return has;
-}
-
 #define MM_FIND_CONTACTS(F, P, A)                                                                               \
   template std::size_t find_contacts_scalar<F, P, A>(const std::uint32_t*, std::uint32_t, std::uint32_t,      \
                                                      const Particles&, const NeighborList&, double, double,    \

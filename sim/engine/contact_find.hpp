@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/cpu_avx512.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
 
@@ -30,6 +31,6 @@ template <bool Friction, bool Plastic, bool Prefetch>
 std::size_t find_contacts_avx512(const std::uint32_t* row_of, std::uint32_t e, std::uint32_t e_end,
                                  const Particles& p, const NeighborList& list, double L, double half,
                                  ContactBatch& b);
-bool cpu_has_avx512_find();  // AVX-512 F, VL and BW
+inline bool cpu_has_avx512_find() { return cpu_avx512().f && cpu_avx512().vl && cpu_avx512().bw; }
 
 }  // namespace mm::sim

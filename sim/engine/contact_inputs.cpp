@@ -94,11 +94,6 @@ void copy_contact_inputs_avx512(std::size_t n, const ContactInputs& in, ContactB
   avx512_copy<Friction, Plastic>(n, in, b);
 }
 
-bool cpu_has_avx512_inputs() {
-  static const bool has = __builtin_cpu_supports("avx512f");
-  return has;
-}
-
 #define MM_COPY_CONTACT_INPUTS(F, P)                                                                        \
   template void copy_contact_inputs_portable<F, P>(std::size_t, const ContactInputs&, ContactBatch&); \
   template void copy_contact_inputs_avx512<F, P>(std::size_t, const ContactInputs&, ContactBatch&);

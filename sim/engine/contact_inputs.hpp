@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/cpu_avx512.hpp"
 
 namespace mm::sim {
 
@@ -30,6 +31,6 @@ template <bool Friction, bool Plastic>
 void copy_contact_inputs_portable(std::size_t n, const ContactInputs& in, ContactBatch& b);
 template <bool Friction, bool Plastic>
 void copy_contact_inputs_avx512(std::size_t n, const ContactInputs& in, ContactBatch& b);
-bool cpu_has_avx512_inputs();  // AVX-512 F
+inline bool cpu_has_avx512_inputs() { return cpu_avx512().f; }
 
 }  // namespace mm::sim

@@ -84,12 +84,6 @@ void write_history_avx512(std::uint32_t e, std::uint32_t e_end, const ContactBat
   avx512_write<Friction, Plastic>(e, e_end, b, list);
 }
 
-bool cpu_has_avx512_history_write() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw");
-  return has;
-}
-
 #define MM_WRITE_HISTORY(F, P)                                                                            \
   template void write_history_portable<F, P>(std::uint32_t, std::uint32_t, const ContactBatch&, NeighborList&); \
   template void write_history_avx512<F, P>(std::uint32_t, std::uint32_t, const ContactBatch&, NeighborList&);

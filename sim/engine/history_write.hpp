@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/cpu_avx512.hpp"
 #include "sim/engine/neighbor_list.hpp"
 
 namespace mm::sim {
@@ -19,6 +20,6 @@ template <bool Friction, bool Plastic>
 void write_history_portable(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list);
 template <bool Friction, bool Plastic>
 void write_history_avx512(std::uint32_t e, std::uint32_t e_end, const ContactBatch& b, NeighborList& list);
-bool cpu_has_avx512_history_write();  // AVX-512 F, VL and BW (as pass 1's)
+inline bool cpu_has_avx512_history_write() { return cpu_avx512().f && cpu_avx512().vl && cpu_avx512().bw; }
 
 }  // namespace mm::sim
