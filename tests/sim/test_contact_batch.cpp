@@ -6,9 +6,11 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
+#include "sim/contact/luding_normal.hpp"
 #include "sim/engine/contact_forces.hpp"
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/system.hpp"
@@ -179,6 +181,57 @@ TEST(BatchedLoopEntryRows, AChangedListIsDerivedAgain) {
   expect_identical(fresh.fx, reused.fx, "fx");
   expect_identical(fresh.fy, reused.fy, "fy");
   expect_identical(fresh.fz, reused.fz, "fz");
+}
+
+// Both updates of the history on the adhesive branch, reached on purpose: the worked states hold
+// few adhesive contacts (none with the current-k2 update, whose moves the tests above therefore
+// could not see). Each contact's history is set far above its overlap, so that it unloads past
+// the adhesive limit at once and, for most, lands below delta_max*.
+TEST(BatchedLoopAdhesiveBranch, BothUpdatesGiveTheOnePassLoopBitForBit) {
+  for (const AdhesiveUpdate update : {AdhesiveUpdate::current_k2, AdhesiveUpdate::consistent_k2}) {
+    ContactParams params;
+    params.kc_over_k = 0.5;  // the adhesive limit reached from delta_max* at a third of it
+    params.adhesive_update = update;
+    const System s = worked_state(params, 1500);
+    Particles p = s.particles();
+    NeighborList list = s.neighbor_list();
+    const LudingPairFactory pair_law(params);
+    const double L = s.box().length;
+    std::size_t adhesive = 0, below_star = 0;
+    for (std::size_t i = 0; i < list.rows(); ++i)
+      for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k) {
+        const std::size_t j = list.j[k];
+        const double dx = minimum_image(p.x[i] - p.x[j], L, 0.5 * L);
+        const double dy = minimum_image(p.y[i] - p.y[j], L, 0.5 * L);
+        const double dz = minimum_image(p.z[i] - p.z[j], L, 0.5 * L);
+        const double delta = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (!(delta > 0.0)) continue;
+        const LudingPairLaw law = pair_law(p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]));
+        list.delta_max[k] = std::min(law.delta_max_star, 30.0 * delta);
+        double moved = list.delta_max[k];
+        if (law.force(delta, moved) == -law.kc * delta) {
+          ++adhesive;
+          below_star += moved < law.delta_max_star;
+        }
+      }
+    EXPECT_GT(adhesive, 150u);
+    EXPECT_GT(below_star, 100u);
+    ForceLoopOptions o;
+    o.dt = s.dt();
+    o.energy_budget = true;
+    Particles batched = p;
+    NeighborList batched_list = list;
+    ForceWorkspace ws;
+    const ForceSums batched_sums = compute_forces(batched, batched_list, s.box(), s.params(), o, ws);
+    o.one_pass = true;
+    ForceWorkspace other;
+    const ForceSums one_sums = compute_forces(p, list, s.box(), s.params(), o, other);
+    expect_identical(list.delta_max, batched_list.delta_max, "delta_max");
+    expect_identical(p.fx, batched.fx, "fx");
+    expect_identical(p.fy, batched.fy, "fy");
+    expect_identical(p.fz, batched.fz, "fz");
+    EXPECT_EQ(one_sums.dissipation, batched_sums.dissipation);
+  }
 }
 
 // A row longer than a block (ContactBatch::kEntries): one big sphere, first in the numbering,
