@@ -114,14 +114,18 @@ MM_SIMD_CLONES void normal_stage(std::size_t n, const LawConstants& c, const Law
       const double k2v = loaded >= star ? c.k2hat : c.k1 + slope * loaded;
       const double f = k2v * delta - (k2v - c.k1) * loaded;
       const double f_adhesive = -c.kc * delta;
-      // The history that puts (delta, -kc delta) on the un/reloading line (LudingPairLaw).
-      const double m = (k2v + c.kc) / (k2v - c.k1) * delta;
+      // The history that puts (delta, -kc delta) on the un/reloading line (LudingPairLaw), by
+      // either update. One division serves both (the divider bounds this stage), its operands
+      // chosen by the update: each update's quotient has the bits of its own division.
+      const bool current = c.current_k2 != 0.0;
+      const double quotient = (current ? k2v + c.kc : c.k1_plus_kc * delta) / (current ? k2v - c.k1 : slope);
+      const double m = quotient * delta;  // current k2: (k2 + kc) / (k2 - k1) * delta
       const double with_current_k2 = star < m ? star : m;
       const double linear = c.adhesive_linear * delta;
       const double half = 0.5 * delta;
-      const double root = half + std::sqrt(half * half + c.k1_plus_kc * delta / slope);
+      const double root = half + std::sqrt(half * half + quotient);  // consistent: (k1 + kc) delta / slope
       const double consistent = linear >= star ? star : root;
-      const double on_branch = c.current_k2 != 0.0 ? with_current_k2 : consistent;
+      const double on_branch = current ? with_current_k2 : consistent;
       const bool adhesive = f < f_adhesive;
       DM[q] = adhesive ? on_branch : loaded;
       f_hys = adhesive ? f_adhesive : f;
