@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Full 52000-step comparison of the shared benchmark scene with LAMMPS (pair granular), and the
-# speed ratio against LAMMPS gran/hooke/history, measured alternately. Needs `lmp` (Debian lammps).
+# speed ratio against LAMMPS gran/hooke/history, measured alternately: one pinned thread against
+# one process, and 2 threads against 2 MPI ranks. Needs `lmp` (Debian lammps; mpirun for the ranks).
 # Usage: tests/benchmarks/lammps_crosscheck.sh [BUILD_DIR] [REPEATS]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
@@ -19,17 +20,25 @@ grep -q "^energy_budget = true" bench_budget.toml
 # each end CPU: against a slow vCPU alone they read up to 1.4 x too well (tenth round).
 pin=() other=()
 if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); other=(taskset -c 0); fi
+# Two cores: LAMMPS on 2 MPI ranks (where mpirun is), beside the 2-thread run below.
+cpus=2
+mpi=(); if command -v mpirun > /dev/null; then mpi=(mpirun --allow-run-as-root -np "$cpus"); fi
 for r in $(seq "$repeats"); do
   /usr/bin/time -f "%e" -o lmp_granhooke_$r.time "${pin[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
+  if [ ${#mpi[@]} -gt 0 ]; then
+    # mpirun's own output kept aside, and shown if it fails (set -e would stop without a word)
+    "${mpi[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_all_$r.log > mpirun_$r.out 2>&1 ||
+      { cat mpirun_$r.out >&2; exit 1; }
+  fi
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm1_$r.time "${pin[@]}" "$build/micromacro" run bench.toml --out mm1_$r --quiet > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mmb_$r.time "${pin[@]}" "$build/micromacro" run bench_budget.toml --out mmb_$r --quiet > /dev/null
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm0_$r.time "${other[@]}" "$build/micromacro" run bench.toml --out mm0_$r --quiet > /dev/null
   OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
 done
 lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
-/usr/bin/python3 - "$repeats" <<'PY'
-import csv, statistics, sys, re
-n = int(sys.argv[1])
+/usr/bin/python3 - "$repeats" "$cpus" <<'PY'
+import csv, os, statistics, sys, re
+n, cpus = int(sys.argv[1]), int(sys.argv[2])
 def loop_times(path):  # LAMMPS "Loop time of X on 1 procs for N steps"
     return [float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(path).read())]
 lmp = [sum(loop_times(f"lmp_granhooke_{r}.log")) for r in range(1, n + 1)]
@@ -46,6 +55,11 @@ print("  per round, LAMMPS / 1 thread: " + ", ".join(f"{l/m:.2f}" for l, m in zi
 print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread on the LAMMPS CPU")
 print(f"  one thread on the other CPU: {statistics.median(mm0):.1f} s; 2 threads against the faster one-thread run "
       "of each round: " + ", ".join(f"{f/t:.2f}" for f, t in zip(faster, mm2)) + " x")
+if os.path.exists("lmp_all_1.log"):
+    lmp_all = [sum(loop_times(f"lmp_all_{r}.log")) for r in range(1, n + 1)]
+    print(f"  two cores: LAMMPS on {cpus} MPI ranks {statistics.median(lmp_all):.1f} s, micromacro on "
+          f"{cpus} threads {statistics.median(mm2):.1f} s -> {statistics.median(lmp_all)/statistics.median(mm2):.2f} x "
+          "(per round " + ", ".join(f"{l/m:.2f}" for l, m in zip(lmp_all, mm2)) + ")")
 press = {}
 txt = open("lmp_granular.log").read().splitlines()
 table = False
