@@ -104,11 +104,15 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   int kills = 0, resumes = 0;
   std::vector<std::int64_t> checkpoint_steps;
   bool finished = false;
+  // A kill that left no checkpoint, or the same one as the kill before, found the machine slower
+  // than the reference run did (a loaded machine, ASan): the next waits twice as long, so that
+  // the kills still spread over the run (checked below).
+  double stretch = 1.0;
   for (int attempt = 0; attempt < 4 && !finished; ++attempt) {
     const bool resume = fs::exists(run / "checkpoint.mmck");
     resumes += resume;
     const pid_t child = test::start_run(scene, run, resume ? "--resume" : (attempt ? "--overwrite" : nullptr));
-    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1000 * delay_ms(rng))));
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1000 * stretch * delay_ms(rng))));
     const bool term = attempt == 1;  // once SIGTERM: a clean stop, checkpointed, exit code 1
     kill(child, term ? SIGTERM : SIGKILL);
     int status = 0;
@@ -125,11 +129,16 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
       ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     }
     ++kills;
-    if (!fs::exists(run / "checkpoint.mmck")) continue;  // killed while starting: nothing to check
+    if (!fs::exists(run / "checkpoint.mmck")) {  // killed while starting: nothing to check
+      stretch *= 2.0;
+      continue;
+    }
     // The checkpoint's frames were flushed before it was written: all of them must be there.
     const CheckpointReader checkpoint(run / "checkpoint.mmck");
     const auto frames_at_checkpoint = checkpoint.scalar<std::uint64_t>("output.frames");
     checkpoint_steps.push_back(checkpoint.scalar<std::int64_t>("system.step"));
+    if (checkpoint_steps.size() >= 2 && checkpoint_steps.back() == checkpoint_steps[checkpoint_steps.size() - 2])
+      stretch *= 2.0;
     const mm::coarse::H5mdReader reader((run / "trajectory.h5").string());
     EXPECT_GE(reader.frame_count(), frames_at_checkpoint);
     ASSERT_LE(reader.frame_count(), ref_steps.size());
@@ -167,7 +176,7 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   // A resume never leaves an older checkpoint than the one it started from, and the kills spread
   // over the run: the last checkpoint is later than the first. (Two kills may land before the
   // same checkpoint when a resumed run starts slowly, as under ASan on a loaded machine: that is
-  // not a fault, so consecutive checkpoints may be equal.)
+  // not a fault, so consecutive checkpoints may be equal; the next kill then waits longer.)
   for (std::size_t i = 1; i < checkpoint_steps.size(); ++i)
     EXPECT_GE(checkpoint_steps[i], checkpoint_steps[i - 1]) << "kill " << i;
   if (checkpoint_steps.size() >= 2) {
