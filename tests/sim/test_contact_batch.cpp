@@ -49,8 +49,9 @@ struct Evaluation {
   ForceSums sums;
 };
 
-Evaluation evaluate(const System& s, bool one_pass, bool budget) {
-  Evaluation e{s.particles(), s.neighbor_list(), {}};
+// One force evaluation of the state s, with its list or an edited copy of it (the history).
+Evaluation evaluate(const System& s, const NeighborList& list, bool one_pass, bool budget) {
+  Evaluation e{s.particles(), list, {}};
   ForceLoopOptions o;
   o.dt = s.dt();
   o.energy_budget = budget;
@@ -69,8 +70,8 @@ void expect_identical(const std::vector<T>& a, const std::vector<T>& b, const ch
   EXPECT_EQ(differ, 0u) << what << ": " << differ << " of " << a.size() << " differ";
 }
 
-void expect_same_evaluation(const System& s, bool budget) {
-  const Evaluation one = evaluate(s, true, budget), batched = evaluate(s, false, budget);
+void expect_same_evaluation(const System& s, bool budget, const NeighborList& list) {
+  const Evaluation one = evaluate(s, list, true, budget), batched = evaluate(s, list, false, budget);
   expect_identical(one.p.fx, batched.p.fx, "fx");
   expect_identical(one.p.fy, batched.p.fy, "fy");
   expect_identical(one.p.fz, batched.p.fz, "fz");
@@ -87,6 +88,7 @@ void expect_same_evaluation(const System& s, bool budget) {
   EXPECT_EQ(one.sums.dissipation, batched.sums.dissipation);
   EXPECT_EQ(one.sums.viscous_virial, batched.sums.viscous_virial);
 }
+void expect_same_evaluation(const System& s, bool budget) { expect_same_evaluation(s, budget, s.neighbor_list()); }
 
 class BatchedLoop : public ::testing::TestWithParam<Variant> {};
 
@@ -193,7 +195,7 @@ TEST(BatchedLoopAdhesiveBranch, BothUpdatesGiveTheOnePassLoopBitForBit) {
     params.kc_over_k = 0.5;  // the adhesive limit reached from delta_max* at a third of it
     params.adhesive_update = update;
     const System s = worked_state(params, 1500);
-    Particles p = s.particles();
+    const Particles& p = s.particles();
     NeighborList list = s.neighbor_list();
     const LudingPairFactory pair_law(params);
     const double L = s.box().length;
@@ -216,21 +218,7 @@ TEST(BatchedLoopAdhesiveBranch, BothUpdatesGiveTheOnePassLoopBitForBit) {
       }
     EXPECT_GT(adhesive, 150u);
     EXPECT_GT(below_star, 100u);
-    ForceLoopOptions o;
-    o.dt = s.dt();
-    o.energy_budget = true;
-    Particles batched = p;
-    NeighborList batched_list = list;
-    ForceWorkspace ws;
-    const ForceSums batched_sums = compute_forces(batched, batched_list, s.box(), s.params(), o, ws);
-    o.one_pass = true;
-    ForceWorkspace other;
-    const ForceSums one_sums = compute_forces(p, list, s.box(), s.params(), o, other);
-    expect_identical(list.delta_max, batched_list.delta_max, "delta_max");
-    expect_identical(p.fx, batched.fx, "fx");
-    expect_identical(p.fy, batched.fy, "fy");
-    expect_identical(p.fz, batched.fz, "fz");
-    EXPECT_EQ(one_sums.dissipation, batched_sums.dissipation);
+    expect_same_evaluation(s, true, list);
   }
 }
 
