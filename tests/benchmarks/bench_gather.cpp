@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "sim/engine/cpu_avx512.hpp"
 #include "sim/engine/scattered_load.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ __attribute__((target("avx512f"))) double sum_reads(const double* a, const std::
 }
 
 void BM_Read8(benchmark::State& state) {
-  if (!__builtin_cpu_supports("avx512f")) {
+  if (!mm::sim::cpu_avx512().f) {
     state.SkipWithError("this CPU has no AVX-512 F");
     return;
   }
