@@ -104,9 +104,10 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
   int kills = 0, resumes = 0;
   std::vector<std::int64_t> checkpoint_steps;
   bool finished = false;
-  // A kill that left no checkpoint, or the same one as the kill before, found the machine slower
-  // than the reference run did (a loaded machine, ASan): the next waits twice as long, so that
-  // the kills still spread over the run (checked below).
+  // A kill that left the same checkpoint as the kill before found the machine slower than the
+  // reference run did (a loaded machine, ASan): the next waits twice as long, so that the kills
+  // still spread over the run (checked below). (A kill before the first checkpoint is not one:
+  // the first delay often lands in the start-up, and stretching from there overshot the run's end.)
   double stretch = 1.0;
   for (int attempt = 0; attempt < 4 && !finished; ++attempt) {
     const bool resume = fs::exists(run / "checkpoint.mmck");
@@ -129,10 +130,7 @@ TEST(CheckpointResume, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRun)
       ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     }
     ++kills;
-    if (!fs::exists(run / "checkpoint.mmck")) {  // killed while starting: nothing to check
-      stretch *= 2.0;
-      continue;
-    }
+    if (!fs::exists(run / "checkpoint.mmck")) continue;  // killed while starting: nothing to check
     // The checkpoint's frames were flushed before it was written: all of them must be there.
     const CheckpointReader checkpoint(run / "checkpoint.mmck");
     const auto frames_at_checkpoint = checkpoint.scalar<std::uint64_t>("output.frames");
