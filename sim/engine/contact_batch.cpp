@@ -354,10 +354,14 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
 // history_write.hpp). Local __restrict pointers: through the target
 // every force store could alias the block.
 // Defers: a thread above the first, which may have to defer contributions (ForceTarget).
+// Without SLP vectorisation: GCC 12 paired the row sums and the loads into 2-lane vectors, which
+// took a load and a movhpd per pair and unpacks at each row change; the scalar loop is 12 % fewer
+// samples here and the benchmark 2 % faster (docs/performance.md, fifteenth round). Clang 19
+// leaves this loop scalar by itself.
 template <bool Friction, bool Plastic, bool Budget, bool Defers>
-[[gnu::noinline]] void scatter_contacts(std::size_t n, const ContactBatch& __restrict b, const NeighborList& list,
-                                        const LudingPairFactory& pair_law, const ForceTarget& out,
-                                        ScatterState& state) {
+[[gnu::noinline, gnu::optimize("no-tree-slp-vectorize")]] void scatter_contacts(
+    std::size_t n, const ContactBatch& __restrict b, const NeighborList& list, const LudingPairFactory& pair_law,
+    const ForceTarget& out, ScatterState& state) {
   if (n == 0) return;
   double* __restrict fx = out.fx;
   double* __restrict fy = out.fy;
