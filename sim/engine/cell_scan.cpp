@@ -38,33 +38,64 @@ __attribute__((target("avx512f"))) inline __m512d minimum_image8(__m512d d, __m5
   return _mm512_mask_add_pd(d, _mm512_cmp_pd_mask(d, minus_half, _CMP_LT_OQ), d, L);
 }
 
-}  // namespace
+// What the AVX-512 scan broadcasts: the particle's position and reach, the box.
+struct Broadcast {
+  __m512d x, y, z, reach, L, half, minus_half;
+  __m256i a;
+};
+
+__attribute__((target("avx512f,avx512vl"))) inline Broadcast broadcast(const ScanQuery& q, const BinnedMembers& b) {
+  return {_mm512_set1_pd(q.x),   _mm512_set1_pd(q.y),      _mm512_set1_pd(q.z),
+          _mm512_set1_pd(q.reach), _mm512_set1_pd(b.L),    _mm512_set1_pd(b.half),
+          _mm512_set1_pd(-b.half), _mm256_set1_epi32(static_cast<int>(q.a))};
+}
 
 // Members 8 at a time; the last, partial group with masked loads (masked-off lanes read
 // nothing). The same arithmetic as the scalar loop, in the same order, and no FMA: the same
 // decisions. The kept indices are compacted in a register and stored whole (a compressing store
 // to memory is slow on some AMD cores), so up to 7 lanes past the kept ones are written.
-__attribute__((target("avx512f,avx512vl"))) std::size_t scan_members_avx512(
-    const ScanQuery& q, const BinnedMembers& b, std::uint32_t begin, std::uint32_t end, std::uint32_t* out,
+__attribute__((target("avx512f,avx512vl"), always_inline)) inline std::size_t scan8(
+    const Broadcast& c, const BinnedMembers& b, std::uint32_t begin, std::uint32_t end, std::uint32_t* out,
     std::size_t m) {
-  const __m512d x = _mm512_set1_pd(q.x), y = _mm512_set1_pd(q.y), z = _mm512_set1_pd(q.z);
-  const __m512d reach = _mm512_set1_pd(q.reach);
-  const __m512d L = _mm512_set1_pd(b.L), half = _mm512_set1_pd(b.half), minus_half = _mm512_set1_pd(-b.half);
-  const __m256i a = _mm256_set1_epi32(static_cast<int>(q.a));
   for (std::uint32_t k = begin; k < end; k += 8) {
     const std::uint32_t left = end - k;
     const __mmask8 lanes = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
-    const __m512d dx = minimum_image8(_mm512_sub_pd(x, _mm512_maskz_loadu_pd(lanes, b.x + k)), L, half, minus_half);
-    const __m512d dy = minimum_image8(_mm512_sub_pd(y, _mm512_maskz_loadu_pd(lanes, b.y + k)), L, half, minus_half);
-    const __m512d dz = minimum_image8(_mm512_sub_pd(z, _mm512_maskz_loadu_pd(lanes, b.z + k)), L, half, minus_half);
-    const __m512d cut = _mm512_add_pd(reach, _mm512_maskz_loadu_pd(lanes, b.radius + k));
+    const __m512d dx =
+        minimum_image8(_mm512_sub_pd(c.x, _mm512_maskz_loadu_pd(lanes, b.x + k)), c.L, c.half, c.minus_half);
+    const __m512d dy =
+        minimum_image8(_mm512_sub_pd(c.y, _mm512_maskz_loadu_pd(lanes, b.y + k)), c.L, c.half, c.minus_half);
+    const __m512d dz =
+        minimum_image8(_mm512_sub_pd(c.z, _mm512_maskz_loadu_pd(lanes, b.z + k)), c.L, c.half, c.minus_half);
+    const __m512d cut = _mm512_add_pd(c.reach, _mm512_maskz_loadu_pd(lanes, b.radius + k));
     const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m256i index = _mm256_maskz_loadu_epi32(lanes, b.index + k);
     const __mmask8 keep = _mm512_mask_cmp_pd_mask(lanes, d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) &
-                          _mm256_cmpgt_epu32_mask(index, a);
+                          _mm256_cmpgt_epu32_mask(index, c.a);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(keep, index));
     m += static_cast<std::size_t>(__builtin_popcount(keep));
   }
+  return m;
+}
+
+}  // namespace
+
+__attribute__((target("avx512f,avx512vl"))) std::size_t scan_members_avx512(
+    const ScanQuery& q, const BinnedMembers& b, std::uint32_t begin, std::uint32_t end, std::uint32_t* out,
+    std::size_t m) {
+  return scan8(broadcast(q, b), b, begin, end, out, m);
+}
+
+__attribute__((target("avx512f,avx512vl"))) std::size_t scan_ranges_avx512(
+    const ScanQuery& q, const BinnedMembers& b, const MemberRange* ranges, int count, std::uint32_t* out,
+    std::size_t m) {
+  const Broadcast c = broadcast(q, b);
+  for (int r = 0; r < count; ++r) m = scan8(c, b, ranges[r].begin, ranges[r].end, out, m);
+  return m;
+}
+
+std::size_t scan_ranges_scalar(const ScanQuery& q, const BinnedMembers& b, const MemberRange* ranges, int count,
+                               std::uint32_t* out, std::size_t m) {
+  for (int r = 0; r < count; ++r) m = scan_members_scalar(q, b, ranges[r].begin, ranges[r].end, out, m);
   return m;
 }
 

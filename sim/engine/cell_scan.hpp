@@ -31,6 +31,17 @@ std::size_t scan_members_scalar(const ScanQuery& q, const BinnedMembers& b, std:
                                 std::uint32_t end, std::uint32_t* out, std::size_t m);
 std::size_t scan_members_avx512(const ScanQuery& q, const BinnedMembers& b, std::uint32_t begin,
                                 std::uint32_t end, std::uint32_t* out, std::size_t m);
+// A run [begin, end) of the binned members: one to three adjacent cells.
+struct MemberRange {
+  std::uint32_t begin, end;
+};
+// scan_members over each of a particle's ranges in turn, in one call: the build made 9 to 18
+// calls per particle, and in a dilute state a call's set-up cost about what its one group of
+// members did. out must have room for m + (all ranges' members) + 7 entries.
+std::size_t scan_ranges_scalar(const ScanQuery& q, const BinnedMembers& b, const MemberRange* ranges, int count,
+                               std::uint32_t* out, std::size_t m);
+std::size_t scan_ranges_avx512(const ScanQuery& q, const BinnedMembers& b, const MemberRange* ranges, int count,
+                               std::uint32_t* out, std::size_t m);
 inline bool cpu_has_avx512_scan() { return cpu_avx512().f && cpu_avx512().vl; }
 
 }  // namespace mm::sim

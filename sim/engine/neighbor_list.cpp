@@ -171,34 +171,38 @@ void collect_rows_of(const CellView& v, std::size_t begin, std::size_t end, std:
   const int nc = v.nc;
   const std::uint32_t* __restrict cell_start = v.cell_start;
   std::vector<std::uint32_t> row(64);
-  auto scan = [&](const ScanQuery& q, std::uint32_t q_begin, std::uint32_t q_end, std::size_t m) {
-    if (row.size() < m + (q_end - q_begin) + 7) row.resize(2 * (m + q_end - q_begin) + 7);
-    return Avx512 ? scan_members_avx512(q, v.members, q_begin, q_end, row.data(), m)
-                  : scan_members_scalar(q, v.members, q_begin, q_end, row.data(), m);
-  };
+  MemberRange ranges[18];
   for (std::size_t a = begin; a < end; ++a) {
     const ScanQuery q{static_cast<std::uint32_t>(a), v.x[a], v.y[a], v.z[a], v.radius[a] + v.skin};
     const int cx = v.cell_xyz[3 * a], cy = v.cell_xyz[3 * a + 1], cz = v.cell_xyz[3 * a + 2];
-    std::size_t m = 0;
     // The three cells along x of each (y, z) neighbour row are adjacent in the binned arrays:
     // one range (two where the row wraps round the box), 9 to 18 ranges instead of 27 cells,
     // which matters in dilute states, where most cells are empty.
+    int count = 0;
+    std::size_t members = 0;
+    auto add = [&](std::uint32_t from, std::uint32_t to) {
+      ranges[count++] = {from, to};
+      members += to - from;
+    };
     for (int dz = -1; dz <= 1; ++dz) {
       const int iz = (cz + dz + nc) % nc;
       for (int dy = -1; dy <= 1; ++dy) {
         const int iy = (cy + dy + nc) % nc;
         const std::size_t base = (static_cast<std::size_t>(iz) * nc + iy) * nc;
         if (cx > 0 && cx < nc - 1) {
-          m = scan(q, cell_start[base + cx - 1], cell_start[base + cx + 2], m);
+          add(cell_start[base + cx - 1], cell_start[base + cx + 2]);
         } else if (cx == 0) {
-          m = scan(q, cell_start[base], cell_start[base + 2], m);
-          m = scan(q, cell_start[base + nc - 1], cell_start[base + nc], m);
+          add(cell_start[base], cell_start[base + 2]);
+          add(cell_start[base + nc - 1], cell_start[base + nc]);
         } else {
-          m = scan(q, cell_start[base + nc - 2], cell_start[base + nc], m);
-          m = scan(q, cell_start[base], cell_start[base + 1], m);
+          add(cell_start[base + nc - 2], cell_start[base + nc]);
+          add(cell_start[base], cell_start[base + 1]);
         }
       }
     }
+    if (row.size() < members + 7) row.resize(2 * members + 7);
+    const std::size_t m = Avx512 ? scan_ranges_avx512(q, v.members, ranges, count, row.data(), 0)
+                                 : scan_ranges_scalar(q, v.members, ranges, count, row.data(), 0);
     std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
     out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
     counts[a + 1] = static_cast<std::uint32_t>(m);

@@ -87,3 +87,39 @@ TEST(CellScan, ASubrangeScansOnlyItsMembers) {
     }
   }
 }
+
+// A particle's ranges in one call (the build's way) keep what scan_members keeps range after
+// range: empty ranges, partial groups, ranges out of order and overlapping, both versions.
+TEST(CellScan, RangesInOneCallKeepWhatEachRangeKeeps) {
+  const double L = 20.0;
+  std::mt19937 rng(13);
+  const ScanQuery q{50, 0.6, 5.0, 19.5, 1.5};
+  const Members m = members_around(q, 60, L, rng);
+  std::uniform_int_distribution<std::uint32_t> bound(0, 60);
+  std::size_t kept_total = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int count = 1 + trial % 18;
+    std::vector<MemberRange> ranges;
+    std::size_t members = 0;
+    for (int r = 0; r < count; ++r) {
+      std::uint32_t a = bound(rng), b = bound(rng);
+      if (r % 4 == 0) b = a;  // empty
+      if (a > b) std::swap(a, b);
+      ranges.push_back({a, b});
+      members += b - a;
+    }
+    std::vector<std::uint32_t> expected(members + 8, 0), scalar(members + 8, 0), vector(members + 8, 0);
+    std::size_t e = 0;
+    for (const MemberRange& r : ranges) e = scan_members_scalar(q, m.view(L), r.begin, r.end, expected.data(), e);
+    const std::size_t s = scan_ranges_scalar(q, m.view(L), ranges.data(), count, scalar.data(), 0);
+    ASSERT_EQ(s, e) << "trial " << trial;
+    for (std::size_t k = 0; k < e; ++k) EXPECT_EQ(scalar[k], expected[k]) << "trial " << trial;
+    if (cpu_has_avx512_scan()) {
+      const std::size_t v = scan_ranges_avx512(q, m.view(L), ranges.data(), count, vector.data(), 0);
+      ASSERT_EQ(v, e) << "trial " << trial;
+      for (std::size_t k = 0; k < e; ++k) EXPECT_EQ(vector[k], expected[k]) << "trial " << trial;
+    }
+    kept_total += e;
+  }
+  EXPECT_GT(kept_total, 200u);  // the ranges held neighbours
+}
