@@ -165,6 +165,10 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     const __m512d rsum = _mm512_add_pd(ai, aj);
     // !(r2 >= rsum^2): NaN counts as touching, as in the scalar loop
     const __mmask8 touching = _mm512_mask_cmp_pd_mask(lanes, r2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
+    if constexpr (kHistory) b.touching[(k - e) / 8] = touching;
+    // No contact among the 8: nothing to store (most groups of a dilute state; in a dense one few,
+    // so the branch is predictable at both ends).
+    if (touching == 0) continue;
     const unsigned kept = static_cast<unsigned>(__builtin_popcount(touching));
     const __mmask8 written = static_cast<__mmask8>((1u << kept) - 1u);
     store_kept(b.i + n, touching, written, _mm512_maskz_cvtepu32_epi64(0xff, i));
@@ -175,7 +179,6 @@ MM_AVX512_FIND std::size_t avx512_find(const std::uint32_t* __restrict row_of, s
     store_kept(b.ai + n, touching, written, ai);
     store_kept(b.aj + n, touching, written, aj);
     if constexpr (kHistory) {
-      b.touching[(k - e) / 8] = touching;
       store_kept(b.k + n, touching, written, _mm512_add_epi64(_mm512_set1_epi64(k), lane));
     }
     if constexpr (Friction) {
