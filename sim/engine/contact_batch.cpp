@@ -356,7 +356,7 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
 // Defers: a thread above the first, which may have to defer contributions (ForceTarget).
 // Without SLP vectorisation: GCC 12 paired the row sums and the loads into 2-lane vectors, which
 // took a load and a movhpd per pair and unpacks at each row change; the scalar loop is 12 % fewer
-// samples here and the benchmark 2 % faster (docs/performance.md, fifteenth round). Clang 19
+// samples here and the benchmark 2-3 % faster (docs/performance.md, fifteenth round). Clang 19
 // leaves this loop scalar by itself.
 template <bool Friction, bool Plastic, bool Budget, bool Defers>
 [[gnu::noinline, gnu::optimize("no-tree-slp-vectorize")]] void scatter_contacts(
