@@ -72,7 +72,8 @@ target_compile_options(mm_optimise INTERFACE -fno-math-errno -ffp-contract=off)
 # Every function and loop on a 64-byte boundary: with GCC's default 16, where the force loop's
 # scatter lands in the binary moved its cost by 25 % between builds that did not touch it
 # (lammps-bench.toml 4-5 % apart), so a change elsewhere read as a gain or a loss of its own
-# (docs/performance.md, fifteenth round). With 64 every build has the fast placement.
+# (docs/performance.md, fifteenth round). With 64 each loop starts on a boundary of its own,
+# whatever moves around it, and the builds measured ran at the faster placement's speed.
 target_compile_options(mm_optimise INTERFACE -falign-functions=64 -falign-loops=64)
 if(MM_NATIVE)
   target_compile_options(mm_optimise INTERFACE -march=native)
