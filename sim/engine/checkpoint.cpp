@@ -34,6 +34,7 @@ std::string canonical_text(const Scene& s) {
                    int(c.adhesive_update), int(c.coulomb_normal), int(c.tangential_arm));
   t += fmt::format("integration {} {} {} {} {}\n", opt(i.dt), opt(i.dt_over_tc), i.skin, i.force_dt,
                    i.sort_every);
+  if (i.candidate_skin != 0.0) t += fmt::format("candidate_skin {}\n", i.candidate_skin);  // older texts unchanged
   for (const Phase& ph : s.protocol)
     t += fmt::format("phase {} {} {} {} {} {} {}\n", ph.name(), opt(ph.to), opt(ph.duration),
                      opt(ph.strain_rate), opt(ph.until_kinetic_energy_below),
@@ -144,6 +145,7 @@ class CheckpointAccess {
         (r.scalar<std::uint8_t>("list.with_spring") != 0) != rotation)
       r.fail("the checkpoint's neighbour list (skin, friction) does not match the scene");
     l.builds_ = r.scalar<std::uint64_t>("list.builds");
+    l.candidates_valid_ = false;  // built for the state the System started from, not this one
     l.length_at_build_ = r.scalar<double>("list.length_at_build");
     l.max_radius_ = r.scalar<double>("list.max_radius");
     l.x_ref_ = r.array<double>("list.x_ref", n);

@@ -46,10 +46,29 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   old_xi_y_.swap(xi_y);
   old_xi_z_.swap(xi_z);
   old_sliding_.swap(sliding);
-  collect_candidates(p, box);
-  transfer_history();
   const std::size_t n = p.size();
   const double inv_L = 1.0 / box.length;
+  if (candidate_skin_ > skin_) {
+    if (!candidates_hold(p, box)) {
+      collect_candidates(p, box, candidate_skin_, candidate_start_, candidate_j_);
+      candidate_x_ref_.resize(n);
+      candidate_y_ref_.resize(n);
+      candidate_z_ref_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        candidate_x_ref_[i] = p.x[i] * inv_L;
+        candidate_y_ref_[i] = p.y[i] * inv_L;
+        candidate_z_ref_[i] = p.z[i] * inv_L;
+      }
+      candidates_length_ = box.length;
+      candidates_valid_ = true;
+      ++cell_builds_;
+    }
+    filter_candidates(p, box);
+  } else {
+    collect_candidates(p, box, skin_, start, j);
+    ++cell_builds_;
+  }
+  transfer_history();
   x_ref_.resize(n);
   y_ref_.resize(n);
   z_ref_.resize(n);
@@ -66,13 +85,62 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   keep_on_huge_pages(sliding);
 }
 
-void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box) {
+bool NeighborList::candidates_hold(const Particles& p, const PeriodicCube& box) const {
+  const std::size_t n = p.size();
+  if (!candidates_valid_ || candidate_start_.size() != n + 1 || candidate_x_ref_.size() != n) return false;
+  // A pair left out had distance >= a_i + a_j + candidate_skin; after the affine scaling s and
+  // non-affine displacements up to d each it is >= (a_i + a_j + candidate_skin) s - 2 d, which
+  // must be >= a_i + a_j + skin for the filter to see every pair it keeps (worst: the largest pair).
+  const double L = box.length, half = 0.5 * L;
+  const double reach = 2.0 * max_radius_;
+  const double s = L / candidates_length_;
+  const double allowed = 0.5 * ((reach + candidate_skin_) * std::min(s, 1.0) - (reach + skin_));
+  if (!(allowed > 0.0)) return false;
+  const double allowed2 = allowed * allowed;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = minimum_image(p.x[i] - candidate_x_ref_[i] * L, L, half);
+    const double dy = minimum_image(p.y[i] - candidate_y_ref_[i] * L, L, half);
+    const double dz = minimum_image(p.z[i] - candidate_z_ref_[i] * L, L, half);
+    if (!(dx * dx + dy * dy + dz * dz <= allowed2)) return false;  // also NaN
+  }
+  return true;
+}
+
+void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box) {
+  const std::size_t n = p.size();
+  const double L = box.length, half = 0.5 * L;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
+  start.assign(n + 1, 0);
+  j.resize(candidate_j_.size());
+  std::uint32_t m = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    // scan_members_scalar's test: reach (a_a + skin) + a_b, minimum image of x_a - x_b
+    const double xa = x[a], ya = y[a], za = z[a], reach = radius[a] + skin_;
+    for (std::uint32_t k = candidate_start_[a]; k < candidate_start_[a + 1]; ++k) {
+      const std::uint32_t b = candidate_j_[k];
+      const double ddx = minimum_image(xa - x[b], L, half);
+      const double ddy = minimum_image(ya - y[b], L, half);
+      const double ddz = minimum_image(za - z[b], L, half);
+      const double cut = reach + radius[b];
+      j[m] = b;
+      m += static_cast<std::uint32_t>(ddx * ddx + ddy * ddy + ddz * ddz < cut * cut);
+    }
+    start[a + 1] = m;
+  }
+  j.resize(m);
+}
+
+void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
+                                      std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j) {
   const std::size_t n = p.size();
   const double L = box.length, half = 0.5 * L;
   max_radius_ = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
-  const double reach = 2.0 * max_radius_ + skin_;
-  start.assign(n + 1, 0);
-  j.clear();
+  const double reach = 2.0 * max_radius_ + skin;
+  row_start.assign(n + 1, 0);
+  row_j.clear();
   const int nc = static_cast<int>(std::floor(L / reach));
   if (nc < 3) {  // box too small for distinct neighbour cells: all pairs (minimum image)
     for (std::size_t a = 0; a < n; ++a) {
@@ -80,10 +148,10 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
         const double dx = minimum_image(p.x[a] - p.x[b], L, half);
         const double dy = minimum_image(p.y[a] - p.y[b], L, half);
         const double dz = minimum_image(p.z[a] - p.z[b], L, half);
-        const double cut = p.radius[a] + p.radius[b] + skin_;
-        if (dx * dx + dy * dy + dz * dz < cut * cut) j.push_back(static_cast<std::uint32_t>(b));
+        const double cut = p.radius[a] + p.radius[b] + skin;
+        if (dx * dx + dy * dy + dz * dz < cut * cut) row_j.push_back(static_cast<std::uint32_t>(b));
       }
-      start[a + 1] = static_cast<std::uint32_t>(j.size());
+      row_start[a + 1] = static_cast<std::uint32_t>(row_j.size());
     }
     return;
   }
@@ -97,19 +165,19 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
     const std::size_t begin = n * t / team, end = n * (t + 1) / team;
     std::vector<std::uint32_t>& mine = thread_rows_[t];
     mine.clear();
-    collect_rows(p, box, nc, begin, end, mine);
+    collect_rows(p, box, nc, skin, begin, end, mine, row_start.data());
 #pragma omp barrier
 #pragma omp single
     {
       std::size_t total = 0;
       for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
-      j.resize(total);
+      row_j.resize(total);
     }
     std::size_t offset = 0;  // entries of the threads before this one
     for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
-    std::copy(mine.begin(), mine.end(), j.begin() + static_cast<std::ptrdiff_t>(offset));
-    // collect_rows left each row's own count in start[a + 1]: make them offsets
-    for (std::size_t a = begin; a < end; ++a) start[a + 1] = static_cast<std::uint32_t>(offset += start[a + 1]);
+    std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));
+    // collect_rows left each row's own count in row_start[a + 1]: make them offsets
+    for (std::size_t a = begin; a < end; ++a) row_start[a + 1] = static_cast<std::uint32_t>(offset += row_start[a + 1]);
   }
 }
 
@@ -211,14 +279,14 @@ void collect_rows_of(const CellView& v, std::size_t begin, std::size_t end, std:
 
 }  // namespace
 
-void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin,
-                                std::size_t end, std::vector<std::uint32_t>& out) {
+void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int nc, double skin, std::size_t begin,
+                                std::size_t end, std::vector<std::uint32_t>& out, std::uint32_t* counts) {
   const BinnedMembers members{binned_x_.data(), binned_y_.data(), binned_z_.data(), binned_radius_.data(),
                               binned_index_.data(), box.length, 0.5 * box.length};
   const CellView view{p.x.data(), p.y.data(), p.z.data(), p.radius.data(), cell_xyz_.data(), cell_start_.data(),
-                      members, skin_, nc};
-  if (cpu_has_avx512_scan()) collect_rows_of<true>(view, begin, end, out, start.data());
-  else collect_rows_of<false>(view, begin, end, out, start.data());
+                      members, skin, nc};
+  if (cpu_has_avx512_scan()) collect_rows_of<true>(view, begin, end, out, counts);
+  else collect_rows_of<false>(view, begin, end, out, counts);
 }
 
 
@@ -254,6 +322,7 @@ void NeighborList::transfer_history() {
 
 void NeighborList::renumber(const std::vector<std::uint32_t>& order) {
   const std::size_t n = order.size();
+  candidates_valid_ = false;  // in the old numbering
   if (start.size() != n + 1) return;  // no list yet: nothing to hand on
   mark_changed();
   std::vector<std::uint32_t> new_of_old(n);

@@ -28,7 +28,16 @@ std::size_t first_row_at_share(const std::vector<std::uint32_t>& start, double f
 class NeighborList {
  public:
   // skin: extra distance beyond contact; with_spring: keep tangential springs in the history.
-  void configure(double skin, bool with_spring) { skin_ = skin; with_spring_ = with_spring; }
+  // candidate_skin > skin: the list is filtered from a wider candidate list (skin candidate_skin),
+  // which only is built from cells, and only when some particle has moved too far for it since
+  // (a two-level Verlet list): the list keeps few entries beyond its contacts, and most of its
+  // rebuilds are a filter, not a cell search. The list holds the same pairs either way.
+  void configure(double skin, bool with_spring, double candidate_skin = 0.0) {
+    skin_ = skin;
+    with_spring_ = with_spring;
+    candidate_skin_ = candidate_skin;
+    candidates_valid_ = false;
+  }
   void build(const Particles& p, const PeriodicCube& box);
   // Whether the list still holds, particle by particle, for the loop that moves the particles
   // and checks them in the same pass (System::advance_positions).
@@ -54,6 +63,11 @@ class NeighborList {
   // last): how the force loop splits the rows over threads, and the integrator the particles.
   std::size_t row_split(std::size_t part, std::size_t parts) const;
   std::size_t builds() const { return builds_; }
+  std::size_t cell_builds() const { return cell_builds_; }  // builds that searched the cells
+  double candidate_skin() const { return candidate_skin_; }
+  // The candidate list no longer describes the particles (renumbered, restored): the next build
+  // searches the cells.
+  void forget_candidates() { candidates_valid_ = false; }
   // Changes whenever the entries may have changed (build, renumber, a restore, mark_changed),
   // to a value no list has had (a copy shares it until one of them changes): what the force
   // loop derives from the entries and the thread split (thread_split.hpp) is kept until then.
@@ -71,15 +85,27 @@ class NeighborList {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the list
 
-  void collect_candidates(const Particles& p, const PeriodicCube& box);
+  // All pairs closer than a_i + a_j + skin, from the cells, into rows (row_start, row_j).
+  void collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
+                          std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j);
   void bin_into_cells(const Particles& p, int nc, double L);
-  void collect_rows(const Particles& p, const PeriodicCube& box, int nc, std::size_t begin, std::size_t end,
-                    std::vector<std::uint32_t>& out);
+  void collect_rows(const Particles& p, const PeriodicCube& box, int nc, double skin, std::size_t begin,
+                    std::size_t end, std::vector<std::uint32_t>& out, std::uint32_t* counts);
+  // Whether every particle is still close enough to where it was at the candidates' build for
+  // them to hold all pairs within skin_.
+  bool candidates_hold(const Particles& p, const PeriodicCube& box) const;
+  // The list's rows from the candidates' rows: the cell search's test, in its arithmetic.
+  void filter_candidates(const Particles& p, const PeriodicCube& box);
   void transfer_history();
 
   double skin_ = 0.3;
   bool with_spring_ = true;
-  std::size_t builds_ = 0;
+  std::size_t builds_ = 0, cell_builds_ = 0;
+  double candidate_skin_ = 0.0;  // two-level list when > skin_
+  bool candidates_valid_ = false;
+  double candidates_length_ = 0.0;  // box length at the candidates' build
+  std::vector<std::uint32_t> candidate_start_, candidate_j_;
+  std::vector<double> candidate_x_ref_, candidate_y_ref_, candidate_z_ref_;  // positions / L then
   std::uint64_t revision_ = 0;
   double length_at_build_ = 0.0, max_radius_ = 0.0;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the build, scaled by 1/L

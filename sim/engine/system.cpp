@@ -33,7 +33,7 @@ std::pair<std::int64_t, std::int64_t> thread_share(const NeighborList& list, con
 }  // namespace
 
 System::System(Particles particles, double box_length, const ContactParams& params, double dt,
-               double skin, std::int64_t sort_every)
+               double skin, std::int64_t sort_every, double candidate_skin)
     : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every) {
   box_.length = box_length;
   const bool rotation = params_.frictional();
@@ -63,7 +63,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
   }
   smallest_box_ = p_.size() == 1 ? 2.0 * a1 : 2.0 * (a1 + a2);
   check_box_size(box_.length);
-  list_.configure(skin, rotation);
+  list_.configure(skin, rotation, candidate_skin);
   for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);

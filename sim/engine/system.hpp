@@ -31,8 +31,10 @@ class System {
  public:
   // sort_every > 0: renumber the particles in space (spatial_sort.hpp) at the first neighbour
   // rebuild at least that many steps after the last renumbering, and before the first build.
+  // candidate_skin > skin: a two-level neighbour list (NeighborList::configure), the same
+  // trajectory as with one list of this skin, with fewer searches of the cells.
   System(Particles particles, double box_length, const ContactParams& params, double dt,
-         double skin, std::int64_t sort_every = 0);
+         double skin, std::int64_t sort_every = 0, double candidate_skin = 0.0);
 
   // Advances one step at the current strain rate; `measure` also gathers the full virial, the
   // per-particle contact counts, (if records is set) the per-contact data and (if pairs is set)

@@ -49,6 +49,10 @@ IntegrationSpec read_integration(const toml::value& v) {
   if (t.has("dt")) s.dt = t.number_in("dt", 0.0, inf, std::nullopt, true);
   else s.dt_over_tc = t.number_in("dt_over_tc", 0.0, 1.0, std::nullopt, true);
   s.skin = t.number_in("skin", 0.0, inf, 0.3, true);
+  s.candidate_skin = t.number_in("candidate_skin", 0.0, inf, 0.0, false);
+  if (s.candidate_skin != 0.0 && !(s.candidate_skin > s.skin))
+    t.fail("candidate_skin", fmt::format("[integration] candidate_skin = {} must be above skin = {} (or 0: one list)",
+                                         s.candidate_skin, s.skin));
   s.force_dt = t.boolean("force_dt", false);
   s.sort_every = t.integer_in("sort_every", 0, std::numeric_limits<long long>::max(), 1000);
   const toml::source_location at = t.raw().at(s.dt ? "dt" : "dt_over_tc").location();

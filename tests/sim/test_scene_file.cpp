@@ -146,3 +146,16 @@ TEST(SceneFile, ReplicateNeedsAFromFileAndAtLeastOneCopy) {
   two.replace(two.find("replicate = 0"), 13, "replicate = 2");
   EXPECT_EQ(read_scene(write_scene("replicate_two", two)).particles.replicate, 2);
 }
+
+TEST(SceneFile, CandidateSkinMustBeAboveTheSkin) {
+  std::string two = valid;
+  two.replace(two.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.1\ncandidate_skin = 0.4");
+  EXPECT_EQ(read_scene(write_scene("two_level", two)).integration.candidate_skin, 0.4);
+  EXPECT_EQ(read_scene(write_scene("one_level", valid)).integration.candidate_skin, 0.0);  // off by default
+  std::string below = valid;
+  below.replace(below.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.3\ncandidate_skin = 0.2");
+  const std::string e = error_of("candidate_below", below);
+  EXPECT_NE(e.find("candidate_skin"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be above skin"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_candidate_below.toml:18:"), std::string::npos) << e;
+}
