@@ -8,7 +8,9 @@
 # Prints per N the median and minimum ns per particle-step (wall time of the steps, checkpoint
 # writes taken out), contacts per particle, neighbour builds and peak RSS per particle.
 # Usage: tests/benchmarks/dense_n_scan.sh [ROUNDS] [STEPS] [COPIES...]
-#        (env BUILD_DIR: default build/; CPU: default 1; STATE_DIR: where the packing is kept)
+#        (env BUILD_DIR: default build/; CPU: default 1; STATE_DIR: where the packing is kept;
+#        INTEGRATION: more [integration] lines for the scanned scenes, e.g.
+#        INTEGRATION=$'skin = 0.1\ncandidate_skin = 0.5' for the two-level list)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
 build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
@@ -68,6 +70,7 @@ $contact
 
 [integration]
 dt = 0.0037
+${INTEGRATION:-}
 
 [[protocol]]
 kind = "compress"

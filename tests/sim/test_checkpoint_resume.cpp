@@ -55,12 +55,12 @@ std::string error_of(const Scene& scene, const RunOptions& options) {
 // checkpoint step, at the last step of a phase, in the last phase), each resumed; a stale
 // checkpoint.tmp is in the way once. Frictional and frictionless, plastic and adhesive.
 TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
-  // and with a two-level list, whose candidates the checkpoint does not store
-  for (const auto& [mu, two_level] : {std::pair{0.0, false}, {0.5, false}, {0.5, true}}) {
-    SCOPED_TRACE(fmt::format("mu {} two-level {}", mu, two_level));
+  // The scenes' default two-level list, whose candidates the checkpoint does not store, and one list.
+  for (const auto& [mu, one_level] : {std::pair{0.0, false}, {0.5, false}, {0.5, true}}) {
+    SCOPED_TRACE(fmt::format("mu {} one level {}", mu, one_level));
     const mm::test::TempDir tmp("mm_ckpt_stop");
     std::string text = scene_text(mu, 200, 20.0, 600);
-    if (two_level) text.replace(text.find("dt = 0.0037\n"), 12, "dt = 0.0037\nskin = 0.1\ncandidate_skin = 0.5\n");
+    if (one_level) text.replace(text.find("dt = 0.0037\n"), 12, "dt = 0.0037\nskin = 0.3\ncandidate_skin = 0\n");
     write_text(tmp.path() / "scene.toml", text);
     const Scene scene = read_scene((tmp.path() / "scene.toml").string());
     const fs::path ref = tmp.path() / "ref", run = tmp.path() / "run";

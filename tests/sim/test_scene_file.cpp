@@ -151,7 +151,15 @@ TEST(SceneFile, CandidateSkinMustBeAboveTheSkin) {
   std::string two = valid;
   two.replace(two.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.1\ncandidate_skin = 0.4");
   EXPECT_EQ(read_scene(write_scene("two_level", two)).integration.candidate_skin, 0.4);
-  EXPECT_EQ(read_scene(write_scene("one_level", valid)).integration.candidate_skin, 0.0);  // off by default
+  const IntegrationSpec defaults = read_scene(write_scene("defaults", valid)).integration;
+  EXPECT_EQ(defaults.skin, 0.1);  // two levels by default: skin + 0.4
+  EXPECT_EQ(defaults.candidate_skin, 0.5);
+  std::string wide = valid;
+  wide.replace(wide.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.3");
+  EXPECT_DOUBLE_EQ(read_scene(write_scene("wide", wide)).integration.candidate_skin, 0.7);
+  std::string one = valid;
+  one.replace(one.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\ncandidate_skin = 0");
+  EXPECT_EQ(read_scene(write_scene("one_level", one)).integration.candidate_skin, 0.0);
   std::string below = valid;
   below.replace(below.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.3\ncandidate_skin = 0.2");
   const std::string e = error_of("candidate_below", below);
