@@ -113,24 +113,53 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
   const double* __restrict radius = p.radius.data();
+  const std::uint32_t* __restrict from_start = candidate_start_.data();
+  const std::uint32_t* __restrict from_j = candidate_j_.data();
   start.assign(n + 1, 0);
-  j.resize(candidate_j_.size());
-  std::uint32_t m = 0;
-  for (std::size_t a = 0; a < n; ++a) {
-    // scan_members_scalar's test: reach (a_a + skin) + a_b, minimum image of x_a - x_b
-    const double xa = x[a], ya = y[a], za = z[a], reach = radius[a] + skin_;
-    for (std::uint32_t k = candidate_start_[a]; k < candidate_start_[a + 1]; ++k) {
-      const std::uint32_t b = candidate_j_[k];
-      const double ddx = minimum_image(xa - x[b], L, half);
-      const double ddy = minimum_image(ya - y[b], L, half);
-      const double ddz = minimum_image(za - z[b], L, half);
-      const double cut = reach + radius[b];
-      j[m] = b;
-      m += static_cast<std::uint32_t>(ddx * ddx + ddy * ddy + ddz * ddz < cut * cut);
+  // Rows [begin, end) into out, from out[0]; start[a + 1] gets row a's length.
+  auto filter_rows = [&](std::size_t begin, std::size_t end, std::uint32_t* __restrict out) {
+    std::uint32_t m = 0;
+    for (std::size_t a = begin; a < end; ++a) {
+      // scan_members_scalar's test: reach (a_a + skin) + a_b, minimum image of x_a - x_b
+      const double xa = x[a], ya = y[a], za = z[a], reach = radius[a] + skin_;
+      const std::uint32_t row_begin = m;
+      for (std::uint32_t k = from_start[a]; k < from_start[a + 1]; ++k) {
+        const std::uint32_t b = from_j[k];
+        const double ddx = minimum_image(xa - x[b], L, half);
+        const double ddy = minimum_image(ya - y[b], L, half);
+        const double ddz = minimum_image(za - z[b], L, half);
+        const double cut = reach + radius[b];
+        out[m] = b;
+        m += static_cast<std::uint32_t>(ddx * ddx + ddy * ddy + ddz * ddz < cut * cut);
+      }
+      start[a + 1] = m - row_begin;
     }
-    start[a + 1] = m;
+    return m;
+  };
+  // As collect_candidates: each thread its share of the rows, then joined in order.
+  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+  thread_rows_.resize(threads);
+  j.resize(candidate_j_.size());
+#pragma omp parallel num_threads(threads)
+  {
+    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    std::vector<std::uint32_t>& mine = thread_rows_[t];
+    mine.resize(from_start[end] - from_start[begin]);
+    mine.resize(filter_rows(begin, end, mine.data()));
+#pragma omp barrier
+    std::size_t offset = 0;  // entries of the threads before this one
+    for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
+    std::copy(mine.begin(), mine.end(), j.begin() + static_cast<std::ptrdiff_t>(offset));
+    for (std::size_t a = begin; a < end; ++a) start[a + 1] = static_cast<std::uint32_t>(offset += start[a + 1]);
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
+      j.resize(total);
+    }
   }
-  j.resize(m);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,

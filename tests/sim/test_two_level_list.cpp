@@ -32,40 +32,46 @@ void wrap(double& v, double L) {
 }  // namespace
 
 TEST(TwoLevelList, HoldsTheOneLevelPairsWhileParticlesMoveAndTheBoxShrinks) {
-  InitialState s = packing(3000, 0.55, 4);
-  Particles& p = s.particles;
-  PeriodicCube box;
-  box.length = s.box_length;
-  NeighborList two, one;
-  two.configure(0.1, true, 0.4);  // candidates hold while every particle stays within 0.15
-  one.configure(0.1, true);
-  std::mt19937 rng(8);
-  // small moves (the candidates hold for a few of them), a shrink, and one move far beyond them
-  const double moves[] = {0.0, 0.04, 0.04, 0.04, -0.99, 0.04, 0.04, 0.6, 0.04, 0.04, 0.04, 0.04};
-  for (double move : moves) {
-    if (move < 0.0) {  // affine shrink of the box by 1 %
-      const double scale = -move;
-      for (auto* c : {&p.x, &p.y, &p.z})
-        for (double& v : *c) v *= scale;
-      box.length *= scale;
-    } else {
-      std::uniform_real_distribution<double> kick(-move, move);
-      for (auto* c : {&p.x, &p.y, &p.z})
-        for (double& v : *c) {
-          v += kick(rng);
-          wrap(v, box.length);
-        }
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2}) {  // 3000 particles: the filter splits its rows between threads
+    SCOPED_TRACE(threads);
+    omp_set_num_threads(threads);
+    InitialState s = packing(3000, 0.55, 4);
+    Particles& p = s.particles;
+    PeriodicCube box;
+    box.length = s.box_length;
+    NeighborList two, one;
+    two.configure(0.1, true, 0.4);  // candidates hold while every particle stays within 0.15
+    one.configure(0.1, true);
+    std::mt19937 rng(8);
+    // small moves (the candidates hold for a few of them), a shrink, and one move far beyond them
+    const double moves[] = {0.0, 0.04, 0.04, 0.04, -0.99, 0.04, 0.04, 0.6, 0.04, 0.04, 0.04, 0.04};
+    for (double move : moves) {
+      if (move < 0.0) {  // affine shrink of the box by 1 %
+        const double scale = -move;
+        for (auto* c : {&p.x, &p.y, &p.z})
+          for (double& v : *c) v *= scale;
+        box.length *= scale;
+      } else {
+        std::uniform_real_distribution<double> kick(-move, move);
+        for (auto* c : {&p.x, &p.y, &p.z})
+          for (double& v : *c) {
+            v += kick(rng);
+            wrap(v, box.length);
+          }
+      }
+      two.build(p, box);
+      one.build(p, box);
+      ASSERT_EQ(two.start, one.start) << "move " << move;
+      ASSERT_EQ(two.j, one.j) << "move " << move;
     }
-    two.build(p, box);
-    one.build(p, box);
-    ASSERT_EQ(two.start, one.start) << "move " << move;
-    ASSERT_EQ(two.j, one.j) << "move " << move;
+    ASSERT_GT(one.j.size(), 2 * p.size());  // a dense list, not a trivial one
+    EXPECT_EQ(one.cell_builds(), one.builds());
+    EXPECT_EQ(two.builds(), one.builds());
+    EXPECT_LT(two.cell_builds(), two.builds() - 4);  // most builds filtered the candidates
+    EXPECT_GE(two.cell_builds(), 3u);                // the first, and after the far move at least
   }
-  ASSERT_GT(one.j.size(), 2 * p.size());  // a dense list, not a trivial one
-  EXPECT_EQ(one.cell_builds(), one.builds());
-  EXPECT_EQ(two.builds(), one.builds());
-  EXPECT_LT(two.cell_builds(), two.builds() - 4);  // most builds filtered the candidates
-  EXPECT_GE(two.cell_builds(), 3u);                // the first, and after the far move at least
+  omp_set_num_threads(saved);
 }
 
 TEST(TwoLevelList, RenumberingSearchesTheCellsAgain) {
