@@ -11,7 +11,24 @@
 namespace mm::sim {
 
 namespace {
+
 std::atomic<std::uint64_t> last_revision{0};  // shared by all lists: a revision names one list's state
+
+// The positions as fractions of the box: what the displacement checks measure against.
+void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::vector<double>& x_ref,
+                              std::vector<double>& y_ref, std::vector<double>& z_ref) {
+  const std::size_t n = p.size();
+  const double inv_L = 1.0 / box.length;
+  x_ref.resize(n);
+  y_ref.resize(n);
+  z_ref.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x_ref[i] = p.x[i] * inv_L;
+    y_ref[i] = p.y[i] * inv_L;
+    z_ref[i] = p.z[i] * inv_L;
+  }
+}
+
 }  // namespace
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
@@ -46,19 +63,10 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   old_xi_y_.swap(xi_y);
   old_xi_z_.swap(xi_z);
   old_sliding_.swap(sliding);
-  const std::size_t n = p.size();
-  const double inv_L = 1.0 / box.length;
   if (candidate_skin_ > skin_) {
     if (!candidates_hold(p, box)) {
       collect_candidates(p, box, candidate_skin_, candidate_start_, candidate_j_);
-      candidate_x_ref_.resize(n);
-      candidate_y_ref_.resize(n);
-      candidate_z_ref_.resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        candidate_x_ref_[i] = p.x[i] * inv_L;
-        candidate_y_ref_[i] = p.y[i] * inv_L;
-        candidate_z_ref_[i] = p.z[i] * inv_L;
-      }
+      keep_reference_positions(p, box, candidate_x_ref_, candidate_y_ref_, candidate_z_ref_);
       candidates_length_ = box.length;
       candidates_valid_ = true;
       ++cell_builds_;
@@ -69,14 +77,7 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
     ++cell_builds_;
   }
   transfer_history();
-  x_ref_.resize(n);
-  y_ref_.resize(n);
-  z_ref_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    x_ref_[i] = p.x[i] * inv_L;
-    y_ref_[i] = p.y[i] * inv_L;
-    z_ref_[i] = p.z[i] * inv_L;
-  }
+  keep_reference_positions(p, box, x_ref_, y_ref_, z_ref_);
   length_at_build_ = box.length;
   ++builds_;
   mark_changed();
