@@ -13,7 +13,8 @@ work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 for s in "${skins[@]}"; do
   # same folder as the scene, so that its relative paths (particles.from) still hold
   copy="$(dirname "$scene")/.skin_scan_$s.toml"
-  awk -v s="$s" '/^skin *=/ {next} {print} /^\[integration\]/ {print "skin = " s}' "$scene" > "$copy"
+  # the scene's own candidate_skin goes too: each skin gets the default candidates, skin + 0.4
+  awk -v s="$s" '/^(candidate_)?skin *=/ {next} {print} /^\[integration\]/ {print "skin = " s}' "$scene" > "$copy"
 done
 trap 'rm -rf "$work"; for s in "${skins[@]}"; do rm -f "$(dirname "$scene")/.skin_scan_$s.toml"; done' EXIT
 for r in $(seq "$rounds"); do
