@@ -141,9 +141,14 @@ class CheckpointAccess {
     if (!s.counts_.empty() && s.counts_.size() != n) r.fail("checkpoint field `system.contact_counts` does not match the particle count");
 
     NeighborList& l = s.list_;
-    if (r.scalar<double>("list.skin") != scene.integration.skin ||
-        (r.scalar<std::uint8_t>("list.with_spring") != 0) != rotation)
-      r.fail("the checkpoint's neighbour list (skin, friction) does not match the scene");
+    const double saved_skin = r.scalar<double>("list.skin");
+    if (saved_skin != scene.integration.skin || (r.scalar<std::uint8_t>("list.with_spring") != 0) != rotation)
+      r.fail(fmt::format(
+          "the checkpoint's neighbour list (skin {}, {}) does not match the scene (skin {}, {}); a scene "
+          "without `skin` took 0.3 before the two-level list became the default and takes 0.1 now: resume "
+          "with the program that started the run, or start afresh",
+          saved_skin, r.scalar<std::uint8_t>("list.with_spring") != 0 ? "friction" : "no friction",
+          scene.integration.skin, rotation ? "friction" : "no friction"));
     l.builds_ = r.scalar<std::uint64_t>("list.builds");
     l.candidates_valid_ = false;  // built for the state the System started from, not this one
     l.length_at_build_ = r.scalar<double>("list.length_at_build");

@@ -252,3 +252,24 @@ TEST(CheckpointResume, CheckpointEveryIsAStepCountWithADefault) {
     EXPECT_NE(std::string(e.what()).find("checkpoint_every"), std::string::npos) << e.what();
   }
 }
+
+// A checkpoint's list skin that the scene no longer gives (a scene without `skin` took 0.3 before
+// the two-level default) is refused with both values and what to do, before anything is written.
+TEST(CheckpointResume, ASkinOtherThanTheCheckpointsIsRefusedWithBothValues) {
+  const mm::test::TempDir tmp("mm_ckpt_skin");
+  write_text(tmp.path() / "scene.toml", scene_text(0.5, 200, 20.0, 600));
+  Scene scene = read_scene((tmp.path() / "scene.toml").string());
+  RunOptions o = quiet(tmp.path() / "run");
+  o.stop_at_step = 700;
+  run_scene(scene, o);
+  const std::string csv = file_text(tmp.path() / "run" / "observables.csv");
+  scene.integration.skin = 0.3;  // as the scene's default was
+  scene.integration.candidate_skin = 0.7;
+  o.resume = true;
+  o.stop_at_step = 0;
+  const std::string e = error_of(scene, o);
+  EXPECT_NE(e.find("skin 0.1, friction"), std::string::npos) << e;
+  EXPECT_NE(e.find("skin 0.3, friction"), std::string::npos) << e;
+  EXPECT_NE(e.find("start afresh"), std::string::npos) << e;
+  EXPECT_EQ(file_text(tmp.path() / "run" / "observables.csv"), csv);  // nothing written
+}
