@@ -33,15 +33,27 @@ void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
 
+NeighborList::DisplacementCheck NeighborList::check_since(const std::vector<double>& x_ref,
+                                                          const std::vector<double>& y_ref,
+                                                          const std::vector<double>& z_ref, double built,
+                                                          double built_skin, double kept_skin,
+                                                          const PeriodicCube& box) const {
+  const double L = box.length;
+  const double s = L / built;
+  const double reach = 2.0 * max_radius_;
+  // A pair left out had distance >= a_i + a_j + built_skin; after the affine scaling s and
+  // non-affine displacements up to d each it is >= (a_i + a_j + built_skin) s - 2 d, which must
+  // stay >= a_i + a_j + kept_skin (worst: the largest pair).
+  const double allowed = 0.5 * ((reach + built_skin) * std::min(s, 1.0) - (reach + kept_skin));
+  return {x_ref.data(), y_ref.data(), z_ref.data(), L, 0.5 * L, allowed * allowed, !(allowed > 0.0)};
+}
+
 NeighborList::DisplacementCheck NeighborList::displacement_check(std::size_t particles,
                                                                  const PeriodicCube& box) const {
-  const double L = box.length;
-  const double s = L / length_at_build_;
-  const double reach = 2.0 * max_radius_;
-  // Largest non-affine displacement that keeps every missing pair out of contact.
-  const double allowed = 0.5 * ((reach + skin_) * std::min(s, 1.0) - reach);
-  const bool anyway = start.size() != particles + 1 || !(allowed > 0.0);
-  return {x_ref_.data(), y_ref_.data(), z_ref_.data(), L, 0.5 * L, allowed * allowed, anyway};
+  // every missing pair out of contact
+  DisplacementCheck check = check_since(x_ref_, y_ref_, z_ref_, length_at_build_, skin_, 0.0, box);
+  check.rebuild_anyway = check.rebuild_anyway || start.size() != particles + 1;
+  return check;
 }
 
 std::size_t first_row_at_share(const std::vector<std::uint32_t>& start, double fraction) {
@@ -89,21 +101,12 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
 bool NeighborList::candidates_hold(const Particles& p, const PeriodicCube& box) const {
   const std::size_t n = p.size();
   if (!candidates_valid_ || candidate_start_.size() != n + 1 || candidate_x_ref_.size() != n) return false;
-  // A pair left out had distance >= a_i + a_j + candidate_skin; after the affine scaling s and
-  // non-affine displacements up to d each it is >= (a_i + a_j + candidate_skin) s - 2 d, which
-  // must be >= a_i + a_j + skin for the filter to see every pair it keeps (worst: the largest pair).
-  const double L = box.length, half = 0.5 * L;
-  const double reach = 2.0 * max_radius_;
-  const double s = L / candidates_length_;
-  const double allowed = 0.5 * ((reach + candidate_skin_) * std::min(s, 1.0) - (reach + skin_));
-  if (!(allowed > 0.0)) return false;
-  const double allowed2 = allowed * allowed;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = minimum_image(p.x[i] - candidate_x_ref_[i] * L, L, half);
-    const double dy = minimum_image(p.y[i] - candidate_y_ref_[i] * L, L, half);
-    const double dz = minimum_image(p.z[i] - candidate_z_ref_[i] * L, L, half);
-    if (!(dx * dx + dy * dy + dz * dz <= allowed2)) return false;  // also NaN
-  }
+  // the filter must see every pair it keeps among the candidates
+  const DisplacementCheck check = check_since(candidate_x_ref_, candidate_y_ref_, candidate_z_ref_,
+                                              candidates_length_, candidate_skin_, skin_, box);
+  if (check.rebuild_anyway) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    if (check.too_far(i, p.x[i], p.y[i], p.z[i])) return false;  // also NaN
   return true;
 }
 
@@ -140,7 +143,6 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
   // As collect_candidates: each thread its share of the rows, then joined in order.
   const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
   thread_rows_.resize(threads);
-  j.resize(candidate_j_.size());
 #pragma omp parallel num_threads(threads)
   {
     const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -148,19 +150,25 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
     std::vector<std::uint32_t>& mine = thread_rows_[t];
     mine.resize(from_start[end] - from_start[begin]);
     mine.resize(filter_rows(begin, end, mine.data()));
-#pragma omp barrier
-    std::size_t offset = 0;  // entries of the threads before this one
-    for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
-    std::copy(mine.begin(), mine.end(), j.begin() + static_cast<std::ptrdiff_t>(offset));
-    for (std::size_t a = begin; a < end; ++a) start[a + 1] = static_cast<std::uint32_t>(offset += start[a + 1]);
+    join_thread_rows(t, team, begin, end, start, j);
+  }
+}
+
+void NeighborList::join_thread_rows(std::size_t t, std::size_t team, std::size_t begin, std::size_t end,
+                                    std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j) {
 #pragma omp barrier
 #pragma omp single
-    {
-      std::size_t total = 0;
-      for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
-      j.resize(total);
-    }
+  {
+    std::size_t total = 0;
+    for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
+    row_j.resize(total);
   }
+  const std::vector<std::uint32_t>& mine = thread_rows_[t];
+  std::size_t offset = 0;  // entries of the threads before this one
+  for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
+  std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));
+  // the rows' own lengths in row_start[a + 1] become offsets
+  for (std::size_t a = begin; a < end; ++a) row_start[a + 1] = static_cast<std::uint32_t>(offset += row_start[a + 1]);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
@@ -196,18 +204,7 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
     std::vector<std::uint32_t>& mine = thread_rows_[t];
     mine.clear();
     collect_rows(p, box, nc, skin, begin, end, mine, row_start.data());
-#pragma omp barrier
-#pragma omp single
-    {
-      std::size_t total = 0;
-      for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
-      row_j.resize(total);
-    }
-    std::size_t offset = 0;  // entries of the threads before this one
-    for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
-    std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));
-    // collect_rows left each row's own count in row_start[a + 1]: make them offsets
-    for (std::size_t a = begin; a < end; ++a) row_start[a + 1] = static_cast<std::uint32_t>(offset += row_start[a + 1]);
+    join_thread_rows(t, team, begin, end, row_start, row_j);
   }
 }
 

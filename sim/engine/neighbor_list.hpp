@@ -64,10 +64,6 @@ class NeighborList {
   std::size_t row_split(std::size_t part, std::size_t parts) const;
   std::size_t builds() const { return builds_; }
   std::size_t cell_builds() const { return cell_builds_; }  // builds that searched the cells
-  double candidate_skin() const { return candidate_skin_; }
-  // The candidate list no longer describes the particles (renumbered, restored): the next build
-  // searches the cells.
-  void forget_candidates() { candidates_valid_ = false; }
   // Changes whenever the entries may have changed (build, renumber, a restore, mark_changed),
   // to a value no list has had (a copy shares it until one of them changes): what the force
   // loop derives from the entries and the thread split (thread_split.hpp) is kept until then.
@@ -91,6 +87,17 @@ class NeighborList {
   void bin_into_cells(const Particles& p, int nc, double L);
   void collect_rows(const Particles& p, const PeriodicCube& box, int nc, double skin, std::size_t begin,
                     std::size_t end, std::vector<std::uint32_t>& out, std::uint32_t* counts);
+  // Inside a parallel region, once thread t of team has its rows [begin, end) in thread_rows_[t]
+  // and their lengths in row_start[a + 1]: the threads' rows joined in order into row_j, and
+  // row_start made offsets.
+  void join_thread_rows(std::size_t t, std::size_t team, std::size_t begin, std::size_t end,
+                        std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j);
+  // How far each particle may move from (x, y, z)_ref L since a build at box length `built` of
+  // the pairs within a_i + a_j + built_skin, for those to hold every pair within a_i + a_j +
+  // kept_skin (rebuild_anyway: not even standing still, after the box shrank).
+  DisplacementCheck check_since(const std::vector<double>& x_ref, const std::vector<double>& y_ref,
+                                const std::vector<double>& z_ref, double built, double built_skin, double kept_skin,
+                                const PeriodicCube& box) const;
   // Whether every particle is still close enough to where it was at the candidates' build for
   // them to hold all pairs within skin_.
   bool candidates_hold(const Particles& p, const PeriodicCube& box) const;
