@@ -10,8 +10,10 @@
 
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/neighbor_list.hpp"
+#include "random_state.hpp"
 
 using namespace mm::sim;
+using mm::sim::test::random_state;
 
 namespace {
 
@@ -35,18 +37,10 @@ Csr brute_force(const Particles& p, double L, double skin) {
   return out;
 }
 
-InitialState packing(std::size_t count, double nu, unsigned seed) {
-  ParticleSpec spec;
-  spec.count = count;
-  spec.initial_volume_fraction = nu;
-  spec.seed = seed;
-  return random_packing(spec, true);
-}
-
 }  // namespace
 
 TEST(NeighborList, CellListGivesTheBruteForcePairsOnOneAndTwoThreads) {
-  const InitialState s = packing(3000, 0.6, 5);  // above the threading threshold of a rebuild
+  const InitialState s = random_state(3000, 0.6, 5);  // above the threading threshold of a rebuild
   PeriodicCube box;
   box.length = s.box_length;
   const double skin = 0.3;
@@ -65,7 +59,7 @@ TEST(NeighborList, CellListGivesTheBruteForcePairsOnOneAndTwoThreads) {
 }
 
 TEST(NeighborList, SmallBoxTakesAllPairsWithTheMinimumImage) {
-  const InitialState s = packing(40, 0.3, 2);  // L < 3 (2 a_max + skin): no distinct cells
+  const InitialState s = random_state(40, 0.3, 2);  // L < 3 (2 a_max + skin): no distinct cells
   PeriodicCube box;
   box.length = s.box_length;
   NeighborList list;
@@ -77,7 +71,7 @@ TEST(NeighborList, SmallBoxTakesAllPairsWithTheMinimumImage) {
 }
 
 TEST(NeighborList, HistoryFollowsItsPairThroughARebuild) {
-  InitialState s = packing(2500, 0.5, 9);
+  InitialState s = random_state(2500, 0.5, 9);
   PeriodicCube box;
   box.length = s.box_length;
   NeighborList list;

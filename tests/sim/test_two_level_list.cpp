@@ -10,19 +10,13 @@
 
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/neighbor_list.hpp"
+#include "random_state.hpp"
 #include "sim/engine/system.hpp"
 
 using namespace mm::sim;
+using mm::sim::test::random_state;
 
 namespace {
-
-InitialState packing(std::size_t count, double nu, unsigned seed) {
-  ParticleSpec spec;
-  spec.count = count;
-  spec.initial_volume_fraction = nu;
-  spec.seed = seed;
-  return random_packing(spec, true);
-}
 
 void wrap(double& v, double L) {
   v -= L * std::floor(v / L);
@@ -36,7 +30,7 @@ TEST(TwoLevelList, HoldsTheOneLevelPairsWhileParticlesMoveAndTheBoxShrinks) {
   for (int threads : {1, 2}) {  // 3000 particles: the filter splits its rows between threads
     SCOPED_TRACE(threads);
     omp_set_num_threads(threads);
-    InitialState s = packing(3000, 0.55, 4);
+    InitialState s = random_state(3000, 0.55, 4);
     Particles& p = s.particles;
     PeriodicCube box;
     box.length = s.box_length;
@@ -75,7 +69,7 @@ TEST(TwoLevelList, HoldsTheOneLevelPairsWhileParticlesMoveAndTheBoxShrinks) {
 }
 
 TEST(TwoLevelList, RenumberingSearchesTheCellsAgain) {
-  InitialState s = packing(2500, 0.5, 6);
+  InitialState s = random_state(2500, 0.5, 6);
   const Particles& p = s.particles;
   PeriodicCube box;
   box.length = s.box_length;
