@@ -29,6 +29,35 @@ void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::
   }
 }
 
+// The rows of n particles, each thread building its share of consecutive rows: fill(begin, end,
+// out) puts rows [begin, end) into out and each row's length into row_start[a + 1]; the threads'
+// rows are then joined in order into row_j, and row_start made offsets.
+template <class Fill>
+void rows_by_threads(std::size_t n, std::vector<std::vector<std::uint32_t>>& thread_rows,
+                     std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill) {
+  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+  thread_rows.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    // the team OpenMP gave (it may be smaller than asked for), not the number asked for
+    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    std::vector<std::uint32_t>& mine = thread_rows[t];
+    fill(begin, end, mine);
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (std::size_t u = 0; u < team; ++u) total += thread_rows[u].size();
+      row_j.resize(total);
+    }
+    std::size_t offset = 0;  // entries of the threads before this one
+    for (std::size_t u = 0; u < t; ++u) offset += thread_rows[u].size();
+    std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));
+    for (std::size_t a = begin; a < end; ++a) row_start[a + 1] = static_cast<std::uint32_t>(offset += row_start[a + 1]);
+  }
+}
+
 }  // namespace
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
@@ -120,8 +149,10 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
   const std::uint32_t* __restrict from_start = candidate_start_.data();
   const std::uint32_t* __restrict from_j = candidate_j_.data();
   start.assign(n + 1, 0);
-  // Rows [begin, end) into out, from out[0]; start[a + 1] gets row a's length.
-  auto filter_rows = [&](std::size_t begin, std::size_t end, std::uint32_t* __restrict out) {
+  // Rows [begin, end) into out; start[a + 1] gets row a's length (rows_by_threads).
+  auto fill = [&](std::size_t begin, std::size_t end, std::vector<std::uint32_t>& out) {
+    out.resize(from_start[end] - from_start[begin]);
+    std::uint32_t* __restrict kept = out.data();
     std::uint32_t m = 0;
     for (std::size_t a = begin; a < end; ++a) {
       // scan_members_scalar's test: reach (a_a + skin) + a_b, minimum image of x_a - x_b
@@ -133,42 +164,14 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
         const double ddy = minimum_image(ya - y[b], L, half);
         const double ddz = minimum_image(za - z[b], L, half);
         const double cut = reach + radius[b];
-        out[m] = b;
+        kept[m] = b;
         m += static_cast<std::uint32_t>(ddx * ddx + ddy * ddy + ddz * ddz < cut * cut);
       }
       start[a + 1] = m - row_begin;
     }
-    return m;
+    out.resize(m);
   };
-  // As collect_candidates: each thread its share of the rows, then joined in order.
-  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
-  thread_rows_.resize(threads);
-#pragma omp parallel num_threads(threads)
-  {
-    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
-    std::vector<std::uint32_t>& mine = thread_rows_[t];
-    mine.resize(from_start[end] - from_start[begin]);
-    mine.resize(filter_rows(begin, end, mine.data()));
-    join_thread_rows(t, team, begin, end, start, j);
-  }
-}
-
-void NeighborList::join_thread_rows(std::size_t t, std::size_t team, std::size_t begin, std::size_t end,
-                                    std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j) {
-#pragma omp barrier
-#pragma omp single
-  {
-    std::size_t total = 0;
-    for (std::size_t u = 0; u < team; ++u) total += thread_rows_[u].size();
-    row_j.resize(total);
-  }
-  const std::vector<std::uint32_t>& mine = thread_rows_[t];
-  std::size_t offset = 0;  // entries of the threads before this one
-  for (std::size_t u = 0; u < t; ++u) offset += thread_rows_[u].size();
-  std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));
-  // the rows' own lengths in row_start[a + 1] become offsets
-  for (std::size_t a = begin; a < end; ++a) row_start[a + 1] = static_cast<std::uint32_t>(offset += row_start[a + 1]);
+  rows_by_threads(n, thread_rows_, start, j, fill);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
@@ -194,18 +197,11 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
     return;
   }
   bin_into_cells(p, nc, L);
-  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
-  thread_rows_.resize(threads);
-#pragma omp parallel num_threads(threads)
-  {
-    // the team OpenMP gave (it may be smaller than asked for), not the number asked for
-    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
-    std::vector<std::uint32_t>& mine = thread_rows_[t];
-    mine.clear();
-    collect_rows(p, box, nc, skin, begin, end, mine, row_start.data());
-    join_thread_rows(t, team, begin, end, row_start, row_j);
-  }
+  auto fill = [&](std::size_t begin, std::size_t end, std::vector<std::uint32_t>& out) {
+    out.clear();
+    collect_rows(p, box, nc, skin, begin, end, out, row_start.data());
+  };
+  rows_by_threads(n, thread_rows_, row_start, row_j, fill);
 }
 
 void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {

@@ -87,11 +87,6 @@ class NeighborList {
   void bin_into_cells(const Particles& p, int nc, double L);
   void collect_rows(const Particles& p, const PeriodicCube& box, int nc, double skin, std::size_t begin,
                     std::size_t end, std::vector<std::uint32_t>& out, std::uint32_t* counts);
-  // Inside a parallel region, once thread t of team has its rows [begin, end) in thread_rows_[t]
-  // and their lengths in row_start[a + 1]: the threads' rows joined in order into row_j, and
-  // row_start made offsets.
-  void join_thread_rows(std::size_t t, std::size_t team, std::size_t begin, std::size_t end,
-                        std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j);
   // How far each particle may move from (x, y, z)_ref L since a build at box length `built` of
   // the pairs within a_i + a_j + built_skin, for those to hold every pair within a_i + a_j +
   // kept_skin (rebuild_anyway: not even standing still, after the box shrank).
