@@ -48,9 +48,9 @@ IntegrationSpec read_integration(const toml::value& v) {
     t.fail("dt", "[integration] needs exactly one of `dt` and `dt_over_tc`");
   if (t.has("dt")) s.dt = t.number_in("dt", 0.0, inf, std::nullopt, true);
   else s.dt_over_tc = t.number_in("dt_over_tc", 0.0, 1.0, std::nullopt, true);
-  s.skin = t.number_in("skin", 0.0, inf, 0.1, true);
+  s.skin = t.number_in("skin", 0.0, inf, kDefaultSkin, true);
   // Two levels unless asked otherwise: the same trajectory as one list of `skin`, fewer cell searches.
-  s.candidate_skin = t.number_in("candidate_skin", 0.0, inf, s.skin + 0.4, false);
+  s.candidate_skin = t.number_in("candidate_skin", 0.0, inf, s.skin + kCandidateSkinMargin, false);
   if (s.candidate_skin != 0.0 && !(s.candidate_skin > s.skin))
     t.fail("candidate_skin", fmt::format("[integration] candidate_skin = {} must be above skin = {} (or 0: one list)",
                                          s.candidate_skin, s.skin));

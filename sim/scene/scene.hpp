@@ -35,14 +35,16 @@ struct Phase {
   std::string name() const;
 };
 
+// A scene's skin, and its candidate skin this much beyond it, unless it gives them (a two-level list).
+inline constexpr double kDefaultSkin = 0.1, kCandidateSkinMargin = 0.4;
+
 struct IntegrationSpec {
   std::optional<double> dt;
   std::optional<double> dt_over_tc;  // fraction of the smallest pair's contact duration
-  double skin = 0.1;                 // Verlet skin (length units) of the force loop's list
+  double skin = kDefaultSkin;        // Verlet skin (length units) of the force loop's list
   // > skin: the list is filtered from a candidate list of this skin, searched in the cells only
   // when the particles have moved too far for it (NeighborList::configure); 0: one level.
-  // Not given: skin + 0.4.
-  double candidate_skin = 0.5;
+  double candidate_skin = kDefaultSkin + kCandidateSkinMargin;
   bool force_dt = false;             // accept a dt above the stability limit
   std::int64_t sort_every = 1000;    // renumber particles in space every this many steps (0: never)
   std::string dt_location;           // "FILE:LINE" of the dt (or dt_over_tc) key, for messages
