@@ -61,7 +61,7 @@ std::uint64_t scene_fingerprint(const Scene& scene) {
 class CheckpointAccess {
  public:
   static void save(CheckpointWriter& w, const System& s) {
-    const Particles& p = s.p_;
+    const Particles& p = s.particles();  // full-step velocities, as checkpoints have always held
     w.put("system.step", s.step_);
     w.put("system.time", s.time_);
     w.put("system.dt", s.dt_);
@@ -126,6 +126,7 @@ class CheckpointAccess {
       *v = r.array<double>("particles." + name, is_rotation_array(name) ? nr : n);
     s.box_.length = r.scalar<double>("system.box_length");
     s.step_ = r.scalar<std::int64_t>("system.step");
+    s.kick_pending_ = false;  // the checkpoint holds the full-step velocities
     s.time_ = r.scalar<double>("system.time");
     s.strain_rate_ = r.scalar<double>("system.strain_rate");
     s.particle_volume_ = r.scalar<double>("system.particle_volume");

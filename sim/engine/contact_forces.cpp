@@ -241,7 +241,6 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records, o.pairs);
-    if (o.forces_done) (*o.forces_done)(0, static_cast<std::int64_t>(n));
   };
   if (threads == 1) {
     on_one_thread();
@@ -308,7 +307,6 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
             for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
             (*o.contact_count)[i] = c;
           }
-        if (o.forces_done) (*o.forces_done)(begin, end);
       }
     }
     for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag

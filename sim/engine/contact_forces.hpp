@@ -5,7 +5,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <vector>
 
@@ -82,9 +81,6 @@ struct ForceLoopOptions {
   bool energy_budget = true;
   // Run the one-pass reference loop on ordinary steps too (tests and benchmarks compare the two).
   bool one_pass = false;
-  // Called for each thread's share of the particles as soon as their forces are complete, by
-  // that thread (the integrator's closing half kick): no separate parallel region to start.
-  const std::function<void(std::int64_t begin, std::int64_t end)>* forces_done = nullptr;
   // Set: the forces and torques already hold the background drag -gamma v (the drift wrote it,
   // drift_particles), which dissipates this energy in the step; the loop adds the contacts only.
   std::optional<double> drag_started;

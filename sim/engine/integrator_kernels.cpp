@@ -58,10 +58,11 @@ MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t 
 }
 
 // The half kick, the deformation, the drift and the drag's start of the next forces in one
-// sweep. Returns bit 0: some particle moved too far; bit 1: some particle needs the far-jump
+// sweep; with Closing, the last step's closing half kick first, in the arithmetic of its own
+// pass ((v + k f) + k f), so that deferring it changes no bit. Returns bit 0: some particle moved too far; bit 1: some particle needs the far-jump
 // fix-up (its lanes are left out of bit 0: the fix-up pass checks them with their final
 // positions). The drag is -gamma v, as start_with_drag (force_arrays.cpp) writes it.
-template <bool Rotation, bool Check>
+template <bool Rotation, bool Check, bool Closing>
 MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftStep& st,
                                        const NeighborList::DisplacementCheck& check, std::int64_t begin,
                                        std::int64_t end, DragSums& drag) {
@@ -91,7 +92,15 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
 #pragma omp simd reduction(| : far, fix) reduction(+ : v2, w2)
   for (std::int64_t i = begin; i < end; ++i) {
     const double k = h * inv_mass[i];
-    const double vxi = vx[i] + k * fx[i], vyi = vy[i] + k * fy[i], vzi = vz[i] + k * fz[i];
+    double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+    if constexpr (Closing) {
+      vxi += k * fx[i];
+      vyi += k * fy[i];
+      vzi += k * fz[i];
+    }
+    vxi += k * fx[i];
+    vyi += k * fy[i];
+    vzi += k * fz[i];
     vx[i] = vxi;
     vy[i] = vyi;
     vz[i] = vzi;
@@ -101,7 +110,15 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
     v2 += vxi * vxi + vyi * vyi + vzi * vzi;
     if constexpr (Rotation) {
       const double b = h * inv_inertia[i];
-      const double wxi = wx[i] + b * tx[i], wyi = wy[i] + b * ty[i], wzi = wz[i] + b * tz[i];
+      double wxi = wx[i], wyi = wy[i], wzi = wz[i];
+      if constexpr (Closing) {
+        wxi += b * tx[i];
+        wyi += b * ty[i];
+        wzi += b * tz[i];
+      }
+      wxi += b * tx[i];
+      wyi += b * ty[i];
+      wzi += b * tz[i];
       wx[i] = wxi;
       wy[i] = wyi;
       wz[i] = wzi;
@@ -138,15 +155,27 @@ void half_kick_particles(const IntegratorArrays& a, double dt, std::int64_t begi
   else half_kick<false>(a, 0.5 * dt, begin, end);
 }
 
+namespace {
+
+template <bool Rotation, bool Closing>
+unsigned kick_and_drift_checked(const IntegratorArrays& a, const DriftStep& step,
+                                const NeighborList::DisplacementCheck* check, std::int64_t begin,
+                                std::int64_t end, DragSums& drag) {
+  static const NeighborList::DisplacementCheck none{};
+  return check ? kick_and_drift<Rotation, true, Closing>(a, step, *check, begin, end, drag)
+               : kick_and_drift<Rotation, false, Closing>(a, step, none, begin, end, drag);
+}
+
+}  // namespace
+
 bool drift_particles(const IntegratorArrays& a, const DriftStep& step,
                      const NeighborList::DisplacementCheck* check, std::int64_t begin, std::int64_t end,
                      DragSums& drag) {
-  const NeighborList::DisplacementCheck none{};
   const unsigned flags =
-      a.rotation ? (check ? kick_and_drift<true, true>(a, step, *check, begin, end, drag)
-                          : kick_and_drift<true, false>(a, step, none, begin, end, drag))
-                 : (check ? kick_and_drift<false, true>(a, step, *check, begin, end, drag)
-                          : kick_and_drift<false, false>(a, step, none, begin, end, drag));
+      a.rotation ? (step.close_kick ? kick_and_drift_checked<true, true>(a, step, check, begin, end, drag)
+                                    : kick_and_drift_checked<true, false>(a, step, check, begin, end, drag))
+                 : (step.close_kick ? kick_and_drift_checked<false, true>(a, step, check, begin, end, drag)
+                                    : kick_and_drift_checked<false, false>(a, step, check, begin, end, drag));
   bool far = flags & 1u;
   if (flags & 2u)  // a jump of more than one box length, or NaN: rare, scalar
     for (std::int64_t i = begin; i < end; ++i) {

@@ -67,7 +67,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
   for (double a : p_.radius) mean_radius_ += a / static_cast<double>(p_.size());
   if (sort_every_ > 0) sort_particles();
   list_.build(p_, box_);
-  evaluate_forces(true, nullptr, nullptr, false, std::nullopt);
+  evaluate_forces(true, nullptr, nullptr, std::nullopt);
   // No time has passed: the first evaluation sets the plastic history of the initial overlaps
   // (virgin loading from zero), which is part of the initial state, not energy dissipated by the
   // run. Counting it put ~1.4 % of a run's dissipation into e_budget_error at step 0.
@@ -77,6 +77,7 @@ System::System(Particles particles, double box_length, const ContactParams& para
 double System::volume_fraction() const { return particle_volume_ / box_.volume(); }
 
 double System::kinetic_energy() const {
+  close_half_kick();
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i)
     e += p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
@@ -85,6 +86,7 @@ double System::kinetic_energy() const {
 
 double System::rotational_energy() const {
   if (!p_.has_rotation()) return 0.0;
+  close_half_kick();
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i)
     e += (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]) / p_.inv_inertia[i];
@@ -112,7 +114,8 @@ double System::advance_positions() {
   const NeighborList::DisplacementCheck* against = check.rebuild_anyway ? nullptr : &check;
   const IntegratorArrays arrays(p_);
   const double gb = params_.gamma_b(), gbr = params_.gamma_br();
-  const DriftStep drift{s, dt_, box_.length, gb, gbr};
+  const DriftStep drift{s, dt_, box_.length, gb, gbr, kick_pending_};
+  kick_pending_ = false;
   bool moved_far = check.rebuild_anyway;
   double v2 = 0.0, w2 = 0.0;
   if (threaded_) {
@@ -134,6 +137,23 @@ double System::advance_positions() {
   }
   rebuild_due_ = moved_far;
   return (gb * v2 + gbr * w2) * dt_;
+}
+
+void System::close_half_kick() const {
+  if (!kick_pending_) return;
+  const IntegratorArrays arrays(p_);
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  if (threaded_) {
+    // each thread the particles it drifts, as in advance_positions (any split gives these bits)
+#pragma omp parallel
+    {
+      const auto [begin, end] = thread_share(list_, workspace_.split, n);
+      half_kick_particles(arrays, dt_, begin, end);
+    }
+  } else {
+    half_kick_particles(arrays, dt_, 0, n);
+  }
+  kick_pending_ = false;
 }
 
 void System::check_box_size(double length) const {
@@ -195,7 +215,7 @@ void System::sort_particles() {
 }
 
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                             bool then_kick, std::optional<double> drag_started) {
+                             std::optional<double> drag_started) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
@@ -211,13 +231,6 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
   o.drag_started = drag_started;
-  // Step 5, the closing half kick, by each thread on its particles as soon as their forces are
-  // summed (the same particles System::thread_share gives it): one parallel region less a step.
-  const IntegratorArrays arrays(p_);
-  const std::function<void(std::int64_t, std::int64_t)> kick = [&](std::int64_t begin, std::int64_t end) {
-    half_kick_particles(arrays, dt_, begin, end);
-  };
-  if (then_kick) o.forces_done = &kick;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
   dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
@@ -226,7 +239,8 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
 void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
   threaded_ = force_loop_threads(list_, p_.size()) > 1;
   const double drag_energy = advance_positions();
-  evaluate_forces(measure, records, pairs, true, drag_energy);
+  evaluate_forces(measure, records, pairs, drag_energy);
+  kick_pending_ = true;  // step 5, left to the next drift unless the state is looked at first
   time_ += dt_;
   ++step_;
 }

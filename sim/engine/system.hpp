@@ -6,7 +6,9 @@
 //      non-affine part and stay as they are;
 //   2. half kick v += f/m dt/2 (and omega += tau/I dt/2);   3. drift x += v dt, wrap into the box;
 //   4. forces at x(t+dt) with the half-step velocities (contacts + background damping);
-//   5. half kick.
+//   5. half kick. It is deferred to the next step's 2., in the same arithmetic, unless the
+//      velocities are looked at first (particles(), the energies, a checkpoint): one pass over
+//      the particles less a step, and the same bits whenever and how often they are looked at.
 
 #include <cmath>
 #include <cstdint>
@@ -45,8 +47,15 @@ class System {
   void set_strain_rate(double eps_rate) { strain_rate_ = eps_rate; }  // d ln L / dt, < 0 compresses
   double strain_rate() const { return strain_rate_; }
 
-  const Particles& particles() const { return p_; }
-  Particles& particles() { return p_; }
+  // The state at the end of the last step: this closes a deferred half kick (5. above).
+  const Particles& particles() const {
+    close_half_kick();
+    return p_;
+  }
+  Particles& particles() {
+    close_half_kick();
+    return p_;
+  }
   const PeriodicCube& box() const { return box_; }
   const ContactParams& params() const { return params_; }
   const NeighborList& neighbor_list() const { return list_; }
@@ -77,11 +86,12 @@ class System {
   // deform (1.), half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the
   // background damping; returns the energy that drag dissipates in this step.
   double advance_positions();
-  // 4., the forces, and with then_kick 5., the closing half kick, particle by particle as their
-  // forces are complete.
-  // drag_started: the drift's drag energy, when the forces already hold the drag.
+  // 4., the forces. drag_started: the drift's drag energy, when the forces already hold the drag.
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                       bool then_kick, std::optional<double> drag_started);
+                       std::optional<double> drag_started);
+  // 5., the closing half kick, if the last step left it to the next drift. Const: it changes
+  // how the state is stored, not the state.
+  void close_half_kick() const;
   // Throws NumericalError if any particle's state is not finite.
   void check_finite() const;
   std::string describe_particle(std::size_t i) const;
@@ -90,7 +100,7 @@ class System {
   // Renumbers the particles along a Morton curve; the contact history follows them.
   void sort_particles();
 
-  Particles p_;
+  mutable Particles p_;  // mutable for close_half_kick() only
   PeriodicCube box_;
   ContactParams params_;
   NeighborList list_;
@@ -107,6 +117,7 @@ class System {
   bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
   bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
   bool energy_budget_ = true;
+  mutable bool kick_pending_ = false;  // v and omega are half a kick short of the step's end
   ForceSums sums_;
   ForceWorkspace workspace_;
   std::vector<std::uint32_t> counts_;
