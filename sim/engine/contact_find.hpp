@@ -14,8 +14,11 @@
 
 namespace mm::sim {
 
-// How far ahead (in entries) pass 1 prefetches a neighbour's position and radius (Prefetch).
-inline constexpr std::uint32_t kPrefetchAhead = 16;  // about 5 rows
+// How far ahead (in entries) pass 1 prefetches a neighbour's position and radius (Prefetch):
+// about 12 rows, ~300 ns at 1e6 particles, a few DRAM latencies. 48 against 16 on the dense
+// state: 1.7-1.9 % faster at 1.25e5 and 1e6 in 4 of 4 paired medians, the same at 2.7e4; 96 no
+// better (docs/performance.md, seventeenth round).
+inline constexpr std::uint32_t kPrefetchAhead = 48;
 
 // List entries [e, e_end) (row_of[k]: the row that holds entry k, nondecreasing in k as in
 // every list; the AVX-512 loop relies on it): the touching entries go to
