@@ -59,9 +59,10 @@ MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t 
 
 // The half kick, the deformation, the drift and the drag's start of the next forces in one
 // sweep; with Closing, the last step's closing half kick first, in the arithmetic of its own
-// pass ((v + k f) + k f), so that deferring it changes no bit. Returns bit 0: some particle moved too far; bit 1: some particle needs the far-jump
-// fix-up (its lanes are left out of bit 0: the fix-up pass checks them with their final
-// positions). The drag is -gamma v, as start_with_drag (force_arrays.cpp) writes it.
+// pass ((v + k f) + k f), so that deferring it changes no bit. Returns bit 0: some particle
+// moved too far; bit 1: some particle needs the far-jump fix-up (its lanes are left out of
+// bit 0: the fix-up pass checks them with their final positions). The drag is -gamma v, as
+// start_with_drag (force_arrays.cpp) writes it.
 template <bool Rotation, bool Check, bool Closing>
 MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftStep& st,
                                        const NeighborList::DisplacementCheck& check, std::int64_t begin,
