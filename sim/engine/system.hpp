@@ -47,7 +47,8 @@ class System {
   void set_strain_rate(double eps_rate) { strain_rate_ = eps_rate; }  // d ln L / dt, < 0 compresses
   double strain_rate() const { return strain_rate_; }
 
-  // The state at the end of the last step: this closes a deferred half kick (5. above).
+  // The state at the end of the last step: this closes a deferred half kick (5. above). Call it
+  // again after each step: a reference kept across step() sees half-step velocities.
   const Particles& particles() const {
     close_half_kick();
     return p_;
