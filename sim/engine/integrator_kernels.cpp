@@ -26,6 +26,14 @@ inline void wrap_far(double& c, double L) {
   if (c >= L) c = 0.0;  // c == L after round-off
 }
 
+// One component's half kick, v += k f; with Closing the step's deferred one first, in the
+// arithmetic of a pass of its own: (v + k f) + k f.
+template <bool Closing>
+inline void kick(double& v, double k, double f) {
+  if constexpr (Closing) v += k * f;
+  v += k * f;
+}
+
 template <bool Rotation>
 MM_SIMD_CLONES void half_kick(const IntegratorArrays& a, double h, std::int64_t begin, std::int64_t end) {
   double* __restrict vx = a.vx;
@@ -94,14 +102,9 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
   for (std::int64_t i = begin; i < end; ++i) {
     const double k = h * inv_mass[i];
     double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-    if constexpr (Closing) {
-      vxi += k * fx[i];
-      vyi += k * fy[i];
-      vzi += k * fz[i];
-    }
-    vxi += k * fx[i];
-    vyi += k * fy[i];
-    vzi += k * fz[i];
+    kick<Closing>(vxi, k, fx[i]);
+    kick<Closing>(vyi, k, fy[i]);
+    kick<Closing>(vzi, k, fz[i]);
     vx[i] = vxi;
     vy[i] = vyi;
     vz[i] = vzi;
@@ -112,14 +115,9 @@ MM_SIMD_CLONES unsigned kick_and_drift(const IntegratorArrays& a, const DriftSte
     if constexpr (Rotation) {
       const double b = h * inv_inertia[i];
       double wxi = wx[i], wyi = wy[i], wzi = wz[i];
-      if constexpr (Closing) {
-        wxi += b * tx[i];
-        wyi += b * ty[i];
-        wzi += b * tz[i];
-      }
-      wxi += b * tx[i];
-      wyi += b * ty[i];
-      wzi += b * tz[i];
+      kick<Closing>(wxi, b, tx[i]);
+      kick<Closing>(wyi, b, ty[i]);
+      kick<Closing>(wzi, b, tz[i]);
       wx[i] = wxi;
       wy[i] = wyi;
       wz[i] = wzi;
