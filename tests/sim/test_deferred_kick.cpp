@@ -9,9 +9,11 @@
 #include <vector>
 
 #include "sim/engine/initial_packing.hpp"
+#include "random_state.hpp"
 #include "sim/engine/system.hpp"
 
 using namespace mm::sim;
+using mm::sim::test::random_state;
 
 namespace {
 
@@ -28,13 +30,9 @@ template <typename Look>
 Seen run(int threads, Look look) {
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
-  ParticleSpec spec;
-  spec.count = 2500;  // above the threading threshold
-  spec.initial_volume_fraction = 0.6;
-  spec.seed = 21;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
-  InitialState init = random_packing(spec, true);
+  InitialState init = random_state(2500, 0.6, 21);  // 2500: above the threading threshold
   System s(std::move(init.particles), init.box_length, params, 0.0037, 0.1, 40, 0.5);
   s.set_strain_rate(-1e-3);
   double sink = 0.0;

@@ -112,10 +112,6 @@ TEST(TwoLevelList, RenumberingSearchesTheCellsAgain) {
 TEST(TwoLevelList, SystemFollowsTheOneLevelTrajectoryBitForBit) {
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
-  ParticleSpec spec;
-  spec.count = 2500;  // above the threading threshold
-  spec.initial_volume_fraction = 0.6;
-  spec.seed = 13;
   const int saved = omp_get_max_threads();
   struct Run {
     int threads;
@@ -127,7 +123,7 @@ TEST(TwoLevelList, SystemFollowsTheOneLevelTrajectoryBitForBit) {
   std::int64_t sorts[3];
   for (int r = 0; r < 3; ++r) {
     omp_set_num_threads(runs[r].threads);
-    InitialState init = random_packing(spec, true);
+    InitialState init = random_state(2500, 0.6, 13);  // 2500: above the threading threshold
     System s(std::move(init.particles), init.box_length, params, 0.0037, 0.1, 40, runs[r].candidate_skin);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 200; ++step) s.step(step % 50 == 49);
