@@ -142,13 +142,14 @@ class CheckpointAccess {
 
     NeighborList& l = s.list_;
     const double saved_skin = r.scalar<double>("list.skin");
-    if (saved_skin != scene.integration.skin || (r.scalar<std::uint8_t>("list.with_spring") != 0) != rotation)
+    const bool saved_spring = r.scalar<std::uint8_t>("list.with_spring") != 0;
+    if (saved_skin != scene.integration.skin || saved_spring != rotation)
       r.fail(fmt::format(
           "the checkpoint's neighbour list (skin {}, {}) does not match the scene (skin {}, {}); a scene "
           "without `skin` took 0.3 before the two-level list became the default and takes 0.1 now: resume "
           "with the program that started the run, or start afresh",
-          saved_skin, r.scalar<std::uint8_t>("list.with_spring") != 0 ? "friction" : "no friction",
-          scene.integration.skin, rotation ? "friction" : "no friction"));
+          saved_skin, saved_spring ? "friction" : "no friction", scene.integration.skin,
+          rotation ? "friction" : "no friction"));
     l.builds_ = r.scalar<std::uint64_t>("list.builds");
     l.candidates_valid_ = false;  // built for the state the System started from, not this one
     l.length_at_build_ = r.scalar<double>("list.length_at_build");
