@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# The cost per particle-step against N for micromacro and LAMMPS gran/hooke/history side by side,
+# on the same dense state (issue 7: flat within 25 % from N = 1e3 to 1e6, with LAMMPS as the
+# referee of what the machine allows). LAMMPS makes a 1000-particle packing of the shared
+# benchmark scene and squeezes it as bench_granhooke.in does (nu 0.3 -> ~0.66); each N is then
+# n^3 copies of it, made by each program itself (LAMMPS `replicate`, micromacro `[particles]
+# replicate`), velocities and spins zero, no contact history: the same start in both. Both step
+# it at the paper's strain rate with the benchmark's law, one pinned thread or process, the
+# programs and the Ns alternated round by round. Steps per N: max(MIN_STEPS, 3e7 / N), the same
+# for both programs. Times: LAMMPS's loop time, micromacro's stepping time (both without set-up).
+# Prints per N the median ns per particle-step of each, their ratio, the end pressures (the same
+# physics: they should agree to a few per cent) and peak RSS per particle.
+# Usage: tests/benchmarks/lammps_n_scan.sh [ROUNDS] [COPIES...]   (default 3; 1 2 3 5 10)
+#        env BUILD_DIR (default build/), CPU (default the last), MIN_STEPS (default 300)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
+build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
+rounds="${1:-3}"; shift $(( $# >= 1 ? 1 : 0 ))
+copies=("$@"); [ ${#copies[@]} -gt 0 ] || copies=(1 2 3 5 10)
+cpu="${CPU:-$(($(nproc) - 1))}"; min_steps="${MIN_STEPS:-300}"
+shared="$root/../shared/peers/lammps"
+for f in make_init.in bench_granhooke.in; do
+  [ -f "$shared/$f" ] || { echo "lammps_n_scan.sh: needs $shared/$f (../shared beside the repository)" >&2; exit 1; }
+done
+command -v lmp > /dev/null || { echo "lammps_n_scan.sh: needs lmp (apt-get install lammps)" >&2; exit 1; }
+work="$(mktemp -d)"; cd "$work"
+
+# The unit state: 1000 particles, the benchmark's preparation squeeze, written with full precision.
+lmp -var N 1000 -in "$shared/make_init.in" -log none > make_init.out
+cat > make_dense.in <<LMP
+variable NSTEPS index 0
+include  $shared/bench_granhooke.in
+write_data dense.data nocoeff
+LMP
+lmp -in make_dense.in -log make_dense.log > /dev/null
+
+steps_for() { /usr/bin/python3 -c "print(max($min_steps, round(3e7 / ($1 ** 3 * 1000))))"; }
+
+# The benchmark's law, taken from its scene so that the two cannot drift apart.
+contact="$(awk '/^\[contact\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF' "$root/data/scenes/lammps-bench.toml")"
+integration="$(awk '/^\[integration\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF && !/^#/' "$root/data/scenes/lammps-bench.toml")"
+grep -q "^kt_over_k" <<< "$contact"
+for n in "${copies[@]}"; do
+  steps="$(steps_for "$n")"
+  cat > "mm_$n.toml" <<TOML
+[particles]
+from = "$work/dense.data"
+density = 2000.0
+replicate = $n
+
+$contact
+
+$integration
+
+[[protocol]]
+kind = "compress"
+box_strain_rate = -3.8e-5
+steps = $steps
+
+[output]
+observables_every = $steps
+snapshots_every = 0
+contacts = false
+checkpoint_every = 0
+energy_budget = false
+TOML
+  # bench_granhooke.in's settings and law, from the unit state replicated
+  cat > "lmp_$n.in" <<LMP
+units           lj
+atom_style      sphere
+atom_modify     map array sort 1000 2.0
+dimension       3
+boundary        p p p
+comm_modify     vel yes
+newton          off
+read_data       dense.data
+replicate       $n $n $n
+velocity        all set 0.0 0.0 0.0
+set             group all omega 0.0 0.0 0.0
+neighbor        0.3 bin
+neigh_modify    delay 0 every 1 check yes
+pair_style      gran/hooke/history 150000 42990 0.6 0.12 0.5 1
+pair_coeff      * *
+fix             int all nve/sphere
+fix             bg all viscous 150
+timestep        0.0037
+thermo          $steps
+thermo_style    custom step atoms ke press vol
+fix             comp all deform 1 x trate -3.8e-5 y trate -3.8e-5 z trate -3.8e-5 remap x
+run             $steps
+LMP
+done
+grep -q "pair_style      gran/hooke/history 150000 42990 0.6 0.12" "$shared/bench_granhooke.in" ||
+  { echo "lammps_n_scan.sh: bench_granhooke.in's pair_style changed: update the scan's copy" >&2; exit 1; }
+
+for r in $(seq "$rounds"); do
+  for n in "${copies[@]}"; do
+    /usr/bin/time -f "%M" -o "lmp_rss_${n}_$r" taskset -c "$cpu" lmp -in "lmp_$n.in" -log "lmp_${n}_$r.log" > /dev/null
+    OMP_NUM_THREADS=1 /usr/bin/time -f "%M" -o "mm_rss_${n}_$r" taskset -c "$cpu" "$build/micromacro" run "mm_$n.toml" \
+      --threads 1 --out "mm_o_$n" --overwrite > "mm_${n}_$r.log" 2>&1
+  done
+done
+
+/usr/bin/python3 - "$work" "$rounds" "${copies[@]}" <<'PY'
+import csv, re, statistics, sys
+work, rounds, copies = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+def lammps(path):
+    text = open(path).read()
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on 1 procs for (\d+) steps with (\d+) atoms", text)
+    rows = [l.split() for l in text.splitlines()]
+    def numbers(f):
+        try: return [float(x) for x in f]
+        except ValueError: return None
+    table = [numbers(f) for f in rows if len(f) == 5 and f[0].isdigit()]
+    press = [t[3] for t in table if t and t[0] > 0]  # thermo: step atoms ke press vol
+    return float(m.group(1)), int(m.group(2)), int(m.group(3)), press[-1]
+def ours(path):
+    m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", open(path).read())
+    steps, rate, seconds = int(m.group(1)), int(m.group(3)), float(m.group(2))
+    # whichever the log prints with more digits: the rate (small N) or the time (large N)
+    return (steps / rate if 0.5 / rate < 0.05 / max(seconds, 1e-9) else seconds), steps
+print(f"{'N':>8} {'steps':>6} {'LAMMPS ns':>10} {'ours ns':>8} {'ratio':>6}  per round{'':10} "
+      f"{'p LAMMPS':>10} {'p ours':>10} {'RSS B/particle L / ours':>24}")
+base_l = base_m = None
+for n in copies:
+    lns, mns, rl, rm = [], [], [], []
+    for r in range(1, rounds + 1):
+        loop, steps, atoms, p_l = lammps(f"{work}/lmp_{n}_{r}.log")
+        seconds, s2 = ours(f"{work}/mm_{n}_{r}.log")
+        assert s2 == steps, (s2, steps)
+        lns.append(loop / (atoms * steps) * 1e9)
+        mns.append(seconds / (atoms * steps) * 1e9)
+        rl.append(int(open(f"{work}/lmp_rss_{n}_{r}").read().split()[-1]) * 1024 / atoms)
+        rm.append(int(open(f"{work}/mm_rss_{n}_{r}").read().split()[-1]) * 1024 / atoms)
+    p_m = float(list(csv.DictReader(open(f"{work}/mm_o_{n}/observables.csv")))[-1]["p"])
+    L, M = statistics.median(lns), statistics.median(mns)
+    base_l, base_m = base_l or L, base_m or M
+    print(f"{atoms:>8} {steps:>6} {L:10.1f} {M:8.1f} {L / M:6.2f}  "
+          f"{', '.join(f'{a / b:.2f}' for a, b in zip(lns, mns)):18} {p_l:10.4g} {p_m:10.4g} "
+          f"{max(rl):12.0f} / {max(rm):.0f}   growth LAMMPS x{L / base_l:.2f}, ours x{M / base_m:.2f}")
+PY
+echo "work folder: $work"
