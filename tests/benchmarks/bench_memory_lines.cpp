@@ -80,7 +80,24 @@ void RandomLines(benchmark::State& state) {
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// Random lines within the first MB megabytes only: where the caches end for one core. The force
+// loop's data per particle (~400 B: the state, the two lists and the history) puts N = 8e3 at
+// ~3 MB and N = 2.7e4 at ~11 MB (docs/performance.md, eighteenth round).
+void RandomLineReadsWithin(benchmark::State& state) {
+  const double* a = memory().a;
+  const std::uint32_t* line = memory().line.data();
+  const std::size_t lines = static_cast<std::size_t>(state.range(0)) * (std::size_t{1} << 20) / 64;
+  for (auto _ : state) {
+    double s = 0;
+    for (std::size_t i = 0; i < kRandomReads; ++i) s += a[std::size_t{line[i] % lines} * 8];
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["ns_per_line"] = benchmark::Counter(static_cast<double>(state.iterations() * kRandomReads),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 BENCHMARK(Sequential)->Unit(benchmark::kMillisecond);
+BENCHMARK(RandomLineReadsWithin)->ArgName("MB")->RangeMultiplier(2)->Range(1, 256)->Unit(benchmark::kMillisecond);
 BENCHMARK(RandomLines<false, false>)->Name("RandomLineReads")->Unit(benchmark::kMillisecond);
 BENCHMARK(RandomLines<false, true>)->Name("RandomLineReads/prefetched")->Unit(benchmark::kMillisecond);
 BENCHMARK(RandomLines<true, false>)->Name("RandomLineUpdates")->Unit(benchmark::kMillisecond);
