@@ -450,7 +450,8 @@ template <bool Friction, bool Plastic, bool Budget, bool Defers>
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,
                         NeighborList& list, const PeriodicCube& box, const ContactParams& params,
-                        double dt, const std::uint32_t* row_of, const ForceTarget& out, ThreadSums& sums, ContactBatch& b) {
+                        double dt, bool prefetch, const std::uint32_t* row_of, const ForceTarget& out,
+                        ThreadSums& sums, ContactBatch& b) {
   const double L = box.length, half = 0.5 * L;
   const LudingPairFactory pair_law(params);
   const LawConstants law(params, pair_law, TangentialLaw(params), dt);
@@ -477,7 +478,6 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
     else
       return nullptr;
   }();
-  const bool prefetch = p.size() >= kPrefetchParticles;
   const std::size_t entries = list.j.size();
   std::size_t contacts = 0;
   const std::uint32_t e_end = list.start[row_end];
@@ -507,7 +507,7 @@ void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Partic
 
 #define MM_BATCHED_FORCE_ROWS(F, P, B)                                                             \
   template void batched_force_rows<F, P, B>(std::size_t, std::size_t, const Particles&, NeighborList&, \
-                                            const PeriodicCube&, const ContactParams&, double, const std::uint32_t*, \
+                                            const PeriodicCube&, const ContactParams&, double, bool, const std::uint32_t*, \
                                             const ForceTarget&, ThreadSums&, ContactBatch&);
 MM_BATCHED_FORCE_ROWS(true, true, true)
 MM_BATCHED_FORCE_ROWS(true, true, false)

@@ -71,15 +71,19 @@ struct ContactBatch {
 // From this many particles pass 1 prefetches what the force loop reads and writes of each
 // neighbour (its position and radius some entries ahead; its velocities and force, and with
 // friction spin and torque, for passes 2 and 3): in large systems they come from memory, not
-// from cache. Measured (docs/performance.md, N scan): 1.23-1.40 x faster from N = 5e4 to 1e6;
-// at N = 5e3 the extra instructions would cost more than the misses they hide.
-inline constexpr std::size_t kPrefetchParticles = 20000;
+// from cache. Below, the neighbours are in this core's last-level cache (~32 MB here, ~450 B of
+// hot data per particle), the out-of-order core hides those hits by itself, and the prefetches'
+// instructions cost more than they hide. Measured on dense states (docs/performance.md,
+// eighteenth round): without them 6.4e4 particles run 10-12 % faster, 1.25e5 about as fast
+// (-4 to +4 %), 2.16e5 3-13 % slower and 1e6 22-28 % slower. It was 2e4 from the seventh round.
+inline constexpr std::size_t kPrefetchParticles = 150000;
 
 // Rows [row_begin, row_end) of the half list, as force_rows<Friction, Plastic, false, Budget>.
+// prefetch: pass 1 prefetches the neighbours' state (kPrefetchParticles).
 template <bool Friction, bool Plastic, bool Budget>
 void batched_force_rows(std::size_t row_begin, std::size_t row_end, const Particles& p,
                         NeighborList& list, const PeriodicCube& box, const ContactParams& params,
-                        double dt, const std::uint32_t* row_of, const ForceTarget& out, ThreadSums& sums,
-                        ContactBatch& batch);
+                        double dt, bool prefetch, const std::uint32_t* row_of, const ForceTarget& out,
+                        ThreadSums& sums, ContactBatch& batch);
 
 }  // namespace mm::sim

@@ -223,12 +223,13 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   std::vector<ThreadSums> sums(threads);
   if (ws.batches.size() < static_cast<std::size_t>(threads)) ws.batches.resize(threads);
   if (!Measure && !o.one_pass) ws.entry_rows.update(list);
+  const bool prefetch = o.prefetch.value_or(n >= kPrefetchParticles);
   // Ordinary steps take the batched loop; measuring steps (and tests asking for the reference)
   // the one-pass loop, which also writes counts, records and the full virial.
   auto rows = [&](std::size_t begin, std::size_t end, const ForceTarget& out, int t,
                   std::vector<ContactRecord>* records, ContactPairs* pairs) {
     if (!Measure && !o.one_pass)
-      batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt,
+      batched_force_rows<Friction, Plastic, Budget>(begin, end, p, list, box, params, o.dt, prefetch,
                                                     ws.entry_rows.row.data(), out, sums[t],
                                                     ws.batches[t]);
     else

@@ -81,6 +81,9 @@ struct ForceLoopOptions {
   bool energy_budget = true;
   // Run the one-pass reference loop on ordinary steps too (tests and benchmarks compare the two).
   bool one_pass = false;
+  // Whether the batched loop's pass 1 prefetches the neighbours' state; unset, from
+  // kPrefetchParticles (contact_batch.hpp). Tests set it to check that path on small systems.
+  std::optional<bool> prefetch;
   // Set: the forces and torques already hold the background drag -gamma v (the drift wrote it,
   // drift_particles), which dissipates this energy in the step; the loop adds the contacts only.
   std::optional<double> drag_started;

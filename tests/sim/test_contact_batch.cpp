@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "sim/contact/luding_normal.hpp"
@@ -50,12 +51,14 @@ struct Evaluation {
 };
 
 // One force evaluation of the state s, with its list or an edited copy of it (the history).
-Evaluation evaluate(const System& s, const NeighborList& list, bool one_pass, bool budget) {
+Evaluation evaluate(const System& s, const NeighborList& list, bool one_pass, bool budget,
+                    std::optional<bool> prefetch = std::nullopt) {
   Evaluation e{s.particles(), list, {}};
   ForceLoopOptions o;
   o.dt = s.dt();
   o.energy_budget = budget;
   o.one_pass = one_pass;
+  o.prefetch = prefetch;
   ForceWorkspace ws;
   e.sums = compute_forces(e.p, e.list, s.box(), s.params(), o, ws);
   return e;
@@ -70,8 +73,9 @@ void expect_identical(const std::vector<T>& a, const std::vector<T>& b, const ch
   EXPECT_EQ(differ, 0u) << what << ": " << differ << " of " << a.size() << " differ";
 }
 
-void expect_same_evaluation(const System& s, bool budget, const NeighborList& list) {
-  const Evaluation one = evaluate(s, list, true, budget), batched = evaluate(s, list, false, budget);
+void expect_same_evaluation(const System& s, bool budget, const NeighborList& list,
+                            std::optional<bool> prefetch = std::nullopt) {
+  const Evaluation one = evaluate(s, list, true, budget), batched = evaluate(s, list, false, budget, prefetch);
   expect_identical(one.p.fx, batched.p.fx, "fx");
   expect_identical(one.p.fy, batched.p.fy, "fy");
   expect_identical(one.p.fz, batched.p.fz, "fz");
@@ -143,13 +147,17 @@ TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
 }
 
 // Large systems prefetch the neighbours' state in pass 1 (up to the list's last entries): the
-// same forces and history, bit for bit.
-TEST(BatchedLoopPrefetch, ALargeSystemGivesTheOnePassLoopBitForBit) {
+// same forces and history, bit for bit. The path is forced on here: a system of
+// kPrefetchParticles would take minutes under the sanitizers, and the path does not depend on N.
+TEST(BatchedLoopPrefetch, PrefetchingGivesTheOnePassLoopBitForBit) {
   ContactParams params;
   params.kc_over_k = 5.0;
-  const System s = worked_state(params, static_cast<std::int64_t>(kPrefetchParticles));
-  ASSERT_GE(s.particles().size(), kPrefetchParticles);
-  expect_same_evaluation(s, true);
+  const System s = worked_state(params, 3000);
+  expect_same_evaluation(s, true, s.neighbor_list(), true);
+  expect_same_evaluation(s, false, s.neighbor_list(), true);
+  params.mu_s = params.mu_d = 0.0;  // frictionless: fewer arrays prefetched
+  const System frictionless = worked_state(params, 3000);
+  expect_same_evaluation(frictionless, true, frictionless.neighbor_list(), true);
 }
 
 // Pass 1 runs over the list's entries with each entry's row, derived once per list and kept in
