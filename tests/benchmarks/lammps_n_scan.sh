@@ -10,8 +10,10 @@
 # for both programs. Times: LAMMPS's loop time, micromacro's stepping time (both without set-up).
 # Prints per N the median ns per particle-step of each, their ratio, the end pressures (the same
 # physics: they should agree to a few per cent) and peak RSS per particle.
+# With TWO_CORES=1 each round also runs LAMMPS on 2 MPI ranks and micromacro on 2 threads
+# (unpinned), and prints what each program gains from the second core at every N.
 # Usage: tests/benchmarks/lammps_n_scan.sh [ROUNDS] [COPIES...]   (default 3; 1 2 3 5 10)
-#        env BUILD_DIR (default build/), CPU (default the last), MIN_STEPS (default 300)
+#        env BUILD_DIR (default build/), CPU (default the last), MIN_STEPS (default 300), TWO_CORES
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
 build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
@@ -23,6 +25,8 @@ for f in make_init.in bench_granhooke.in; do
   [ -f "$shared/$f" ] || { echo "lammps_n_scan.sh: needs $shared/$f (../shared beside the repository)" >&2; exit 1; }
 done
 command -v lmp > /dev/null || { echo "lammps_n_scan.sh: needs lmp (apt-get install lammps)" >&2; exit 1; }
+two="${TWO_CORES:-0}"
+if [ "$two" = 1 ] && ! command -v mpirun > /dev/null; then echo "lammps_n_scan.sh: TWO_CORES=1 needs mpirun" >&2; exit 1; fi
 work="$(mktemp -d)"; cd "$work"
 
 # The unit state: 1000 particles, the benchmark's preparation squeeze, written with full precision.
@@ -98,15 +102,20 @@ for r in $(seq "$rounds"); do
     /usr/bin/time -f "%M" -o "lmp_rss_${n}_$r" taskset -c "$cpu" lmp -in "lmp_$n.in" -log "lmp_${n}_$r.log" > /dev/null
     OMP_NUM_THREADS=1 /usr/bin/time -f "%M" -o "mm_rss_${n}_$r" taskset -c "$cpu" "$build/micromacro" run "mm_$n.toml" \
       --threads 1 --out "mm_o_$n" --overwrite > "mm_${n}_$r.log" 2>&1
+    if [ "$two" = 1 ]; then
+      mpirun --allow-run-as-root -np 2 lmp -in "lmp_$n.in" -log "lmp2_${n}_$r.log" > "mpirun_${n}_$r.out" 2>&1 ||
+        { cat "mpirun_${n}_$r.out" >&2; exit 1; }
+      OMP_NUM_THREADS=2 "$build/micromacro" run "mm_$n.toml" --threads 2 --out "mm2_o_$n" --overwrite > "mm2_${n}_$r.log" 2>&1
+    fi
   done
 done
 
 /usr/bin/python3 - "$work" "$rounds" "${copies[@]}" <<'PY'
-import csv, re, statistics, sys
+import csv, os, re, statistics, sys
 work, rounds, copies = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 def lammps(path):
     text = open(path).read()
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on 1 procs for (\d+) steps with (\d+) atoms", text)
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", text)
     rows = [l.split() for l in text.splitlines()]
     def numbers(f):
         try: return [float(x) for x in f]
@@ -115,10 +124,15 @@ def lammps(path):
     press = [t[3] for t in table if t and t[0] > 0]  # thermo: step atoms ke press vol
     return float(m.group(1)), int(m.group(2)), int(m.group(3)), press[-1]
 def ours(path):
-    m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", open(path).read())
+    log = open(path).read()
+    m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", log)
     steps, rate, seconds = int(m.group(1)), int(m.group(3)), float(m.group(2))
     # whichever the log prints with more digits: the rate (small N) or the time (large N)
-    return (steps / rate if 0.5 / rate < 0.05 / max(seconds, 1e-9) else seconds), steps
+    seconds = steps / rate if 0.5 / rate < 0.05 / max(seconds, 1e-9) else seconds
+    # the checkpoint at the end is inside the stepping time (the first, of the initial state, is
+    # written before the clock starts): taken out, as LAMMPS's loop time writes nothing
+    ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
+    return seconds - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0), steps
 print(f"{'N':>8} {'steps':>6} {'LAMMPS ns':>10} {'ours ns':>8} {'ratio':>6}  per round{'':10} "
       f"{'p LAMMPS':>10} {'p ours':>10} {'RSS B/particle L / ours':>24}")
 base_l = base_m = None
@@ -138,5 +152,15 @@ for n in copies:
     print(f"{atoms:>8} {steps:>6} {L:10.1f} {M:8.1f} {L / M:6.2f}  "
           f"{', '.join(f'{a / b:.2f}' for a, b in zip(lns, mns)):18} {p_l:10.4g} {p_m:10.4g} "
           f"{max(rl):12.0f} / {max(rm):.0f}   growth LAMMPS x{L / base_l:.2f}, ours x{M / base_m:.2f}")
+if os.path.exists(f"{work}/lmp2_{copies[0]}_1.log"):
+    print(f"\ntwo cores: what the second core gives each program (medians, its 1-core run / its 2-core run)")
+    print(f"{'N':>8} {'LAMMPS 2 ranks':>15} {'micromacro 2 threads':>21} {'2 cores: LAMMPS / micromacro':>29}")
+    for n in copies:
+        l1 = statistics.median(lammps(f"{work}/lmp_{n}_{r}.log")[0] for r in range(1, rounds + 1))
+        l2 = statistics.median(lammps(f"{work}/lmp2_{n}_{r}.log")[0] for r in range(1, rounds + 1))
+        m1 = statistics.median(ours(f"{work}/mm_{n}_{r}.log")[0] for r in range(1, rounds + 1))
+        m2 = statistics.median(ours(f"{work}/mm2_{n}_{r}.log")[0] for r in range(1, rounds + 1))
+        atoms = lammps(f"{work}/lmp_{n}_1.log")[2]
+        print(f"{atoms:>8} {l1 / l2:14.2f}x {m1 / m2:20.2f}x {l2 / m2:28.2f}x")
 PY
 echo "work folder: $work"
