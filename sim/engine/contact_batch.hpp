@@ -74,8 +74,8 @@ struct ContactBatch {
 // from cache. Below, the neighbours are in this core's last-level cache (~32 MB here, ~450 B of
 // hot data per particle), the out-of-order core hides those hits by itself, and the prefetches'
 // instructions cost more than they hide. Measured on dense states (docs/performance.md,
-// eighteenth round): without them 6.4e4 particles run 10-12 % faster, 1.25e5 about as fast
-// (-4 to +4 %), 2.16e5 3-13 % slower and 1e6 22-28 % slower. It was 2e4 from the seventh round.
+// eighteenth round), steps per second without them: 2.7e4 11-16 % more, 6.4e4 9-14 %, 1.25e5
+// 1-7 %; 2.16e5 2-12 % fewer, 5.12e5 14-19 %, 1e6 22 %. It was 2e4 from the seventh round.
 inline constexpr std::size_t kPrefetchParticles = 150000;
 
 // Rows [row_begin, row_end) of the half list, as force_rows<Friction, Plastic, false, Budget>.
