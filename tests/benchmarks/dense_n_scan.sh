@@ -19,6 +19,7 @@ copies=("$@"); [ ${#copies[@]} -gt 0 ] || copies=(1 2 3 5 10)
 cpu="${CPU:-1}"
 state="${STATE_DIR:-$root/runs/dense-1k}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+source "$here/scan_scene.sh"
 
 # The paper's contact law (Table 1), taken from its scene so the two cannot drift apart.
 contact="$(awk '/^\[contact\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF' "$root/data/scenes/paper.toml")"
@@ -72,16 +73,7 @@ $contact
 dt = 0.0037
 ${INTEGRATION:-}
 
-[[protocol]]
-kind = "compress"
-box_strain_rate = -3.8e-5
-steps = $steps
-
-[output]
-observables_every = $steps
-snapshots_every = 0
-contacts = false
-checkpoint_every = 0
+$(scan_scene_tail "$steps")
 TOML
 done
 
@@ -92,28 +84,24 @@ for r in $(seq "$rounds"); do
   done
 done
 
-/usr/bin/python3 - "$work" "$rounds" "$steps" "${copies[@]}" <<'PY'
+/usr/bin/python3 - "$here" "$work" "$rounds" "$steps" "${copies[@]}" <<'PY'
 import csv, re, statistics, sys
-work, rounds, steps, copies = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+sys.path.insert(0, sys.argv[1])
+from run_log import stepping_seconds
+work, rounds, steps, copies = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5:]
 print(f"{'N':>9} {'median ns':>10} {'min ns':>7}  per round{'':14} {'C':>5} {'builds':>6} {'RSS B/particle':>14}")
 base = None
 for n in copies:
     ns, rss = [], []
     for r in range(1, rounds + 1):
         log = open(f"{work}/log_{n}_{r}").read()
-        m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", log)
-        ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
-        # the first checkpoint, of the initial state, is written before the clock starts
-        # whichever the log prints with more digits: the rate (small N) or the time (large N)
-        by_rate, by_time = int(m.group(1)) / int(m.group(3)), float(m.group(2))
-        seconds = by_rate if 0.5 / int(m.group(3)) < 0.05 / max(by_time, 1e-9) else by_time
-        wall = seconds - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0)
+        wall, stepped = stepping_seconds(log)
         builds = re.search(r"(\d+) neighbour builds", log).group(1)
         rss.append(int(open(f"{work}/rss_{n}_{r}").read().split()[-1]) * 1024)
         ns.append(wall)
     rows = list(csv.DictReader(open(f"{work}/o_{n}/observables.csv")))
     N = int(n) ** 3 * 1000
-    per = [w / (N * int(m.group(1))) * 1e9 for w in ns]
+    per = [w / (N * stepped) * 1e9 for w in ns]
     med = statistics.median(per)
     base = base or med
     print(f"{N:>9} {med:10.1f} {min(per):7.1f}  {', '.join(f'{p:.1f}' for p in per):22} "

@@ -28,6 +28,7 @@ command -v lmp > /dev/null || { echo "lammps_n_scan.sh: needs lmp (apt-get insta
 two="${TWO_CORES:-0}"
 if [ "$two" = 1 ] && ! command -v mpirun > /dev/null; then echo "lammps_n_scan.sh: TWO_CORES=1 needs mpirun" >&2; exit 1; fi
 work="$(mktemp -d)"; cd "$work"
+source "$here/scan_scene.sh"
 
 # The unit state: 1000 particles, the benchmark's preparation squeeze, written with full precision.
 lmp -var N 1000 -in "$shared/make_init.in" -log none > make_init.out
@@ -56,17 +57,7 @@ $contact
 
 $integration
 
-[[protocol]]
-kind = "compress"
-box_strain_rate = -3.8e-5
-steps = $steps
-
-[output]
-observables_every = $steps
-snapshots_every = 0
-contacts = false
-checkpoint_every = 0
-energy_budget = false
+$(scan_scene_tail "$steps" "energy_budget = false")
 TOML
   # bench_granhooke.in's settings and law, from the unit state replicated
   cat > "lmp_$n.in" <<LMP
@@ -110,9 +101,11 @@ for r in $(seq "$rounds"); do
   done
 done
 
-/usr/bin/python3 - "$work" "$rounds" "${copies[@]}" <<'PY'
+/usr/bin/python3 - "$here" "$work" "$rounds" "${copies[@]}" <<'PY'
 import csv, os, re, statistics, sys
-work, rounds, copies = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+sys.path.insert(0, sys.argv[1])
+from run_log import stepping_seconds
+work, rounds, copies = sys.argv[2], int(sys.argv[3]), sys.argv[4:]
 def lammps(path):
     text = open(path).read()
     m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", text)
@@ -123,16 +116,8 @@ def lammps(path):
     table = [numbers(f) for f in rows if len(f) == 5 and f[0].isdigit()]
     press = [t[3] for t in table if t and t[0] > 0]  # thermo: step atoms ke press vol
     return float(m.group(1)), int(m.group(2)), int(m.group(3)), press[-1]
-def ours(path):
-    log = open(path).read()
-    m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", log)
-    steps, rate, seconds = int(m.group(1)), int(m.group(3)), float(m.group(2))
-    # whichever the log prints with more digits: the rate (small N) or the time (large N)
-    seconds = steps / rate if 0.5 / rate < 0.05 / max(seconds, 1e-9) else seconds
-    # the checkpoint at the end is inside the stepping time (the first, of the initial state, is
-    # written before the clock starts): taken out, as LAMMPS's loop time writes nothing
-    ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
-    return seconds - ((int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3 if ck else 0.0), steps
+def ours(path):  # without the final checkpoint write: LAMMPS's loop time writes nothing
+    return stepping_seconds(open(path).read())
 print(f"{'N':>8} {'steps':>6} {'LAMMPS ns':>10} {'ours ns':>8} {'ratio':>6}  per round{'':10} "
       f"{'p LAMMPS':>10} {'p ours':>10} {'RSS B/particle L / ours':>24}")
 base_l = base_m = None

@@ -1,0 +1,21 @@
+"""What the benchmark scripts read from a `micromacro run` log (dense_n_scan.sh, lammps_n_scan.sh)."""
+import re
+
+
+def stepping_seconds(log):
+    """The wall time of the run's steps and their count, without the checkpoint writes inside it.
+
+    The log prints both the time and the rate; whichever has more digits is used (the rate at
+    small N, the time at large N). The first checkpoint, of the initial state, is written before
+    the clock starts; the others are inside the stepping time and are taken out.
+    """
+    m = re.search(r"(\d+) steps in ([\d.]+) s \((\d+) steps/s\)", log)
+    if not m:
+        raise ValueError("no `N steps in T s (R steps/s)` line in the run's log")
+    steps, seconds, rate = int(m.group(1)), float(m.group(2)), int(m.group(3))
+    if 0.5 / rate < 0.05 / max(seconds, 1e-9):
+        seconds = steps / rate
+    ck = re.search(r"(\d+) checkpoints, [\d.]+ MB each, ([\d.]+) ms per write", log)
+    if ck:
+        seconds -= (int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3
+    return seconds, steps
