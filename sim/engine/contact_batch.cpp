@@ -358,9 +358,9 @@ void finish_row(const ScatterState& s, const ForceTarget& out) {
 // took a load and a movhpd per pair and unpacks at each row change; the scalar loop is 12 % fewer
 // samples here and the benchmark 2-3 % faster (docs/performance.md, fifteenth round). Clang 19
 // leaves this loop scalar by itself.
-// On 512 bytes: where the function lands still moved the benchmark by 6-7 % with every function on 64 bytes
-// (the benchmark 7.9 -> 8.4 s when a change elsewhere put it on 0x...b40 instead of 0x...500,
-// perf: the samples went to the row change, the same code). 512 gave back 7.95 s (eighteenth round).
+// On 512 bytes: with every function on 64 bytes, where this one lands still moved the benchmark
+// by 6-7 % (7.9 -> 8.4 s when a change elsewhere put it on 0x...b40 instead of 0x...500; perf:
+// the samples went to the row change, the same code). 512 gave back 7.95 s (eighteenth round).
 template <bool Friction, bool Plastic, bool Budget, bool Defers>
 [[gnu::noinline, gnu::aligned(512), gnu::optimize("no-tree-slp-vectorize")]] void scatter_contacts(
     std::size_t n, const ContactBatch& __restrict b, const NeighborList& list, const LudingPairFactory& pair_law,

@@ -24,6 +24,9 @@ shared="$root/../shared/peers/lammps"
 for f in make_init.in bench_granhooke.in; do
   [ -f "$shared/$f" ] || { echo "lammps_n_scan.sh: needs $shared/$f (../shared beside the repository)" >&2; exit 1; }
 done
+# The scan's LAMMPS input below copies bench_granhooke.in's law: stop before any run if it changed.
+grep -q "pair_style      gran/hooke/history 150000 42990 0.6 0.12" "$shared/bench_granhooke.in" ||
+  { echo "lammps_n_scan.sh: bench_granhooke.in's pair_style changed: update the scan's copy" >&2; exit 1; }
 command -v lmp > /dev/null || { echo "lammps_n_scan.sh: needs lmp (apt-get install lammps)" >&2; exit 1; }
 two="${TWO_CORES:-0}"
 if [ "$two" = 1 ] && ! command -v mpirun > /dev/null; then echo "lammps_n_scan.sh: TWO_CORES=1 needs mpirun" >&2; exit 1; fi
@@ -85,9 +88,6 @@ fix             comp all deform 1 x trate -3.8e-5 y trate -3.8e-5 z trate -3.8e-
 run             $steps
 LMP
 done
-grep -q "pair_style      gran/hooke/history 150000 42990 0.6 0.12" "$shared/bench_granhooke.in" ||
-  { echo "lammps_n_scan.sh: bench_granhooke.in's pair_style changed: update the scan's copy" >&2; exit 1; }
-
 for r in $(seq "$rounds"); do
   for n in "${copies[@]}"; do
     /usr/bin/time -f "%M" -o "lmp_rss_${n}_$r" taskset -c "$cpu" lmp -in "lmp_$n.in" -log "lmp_${n}_$r.log" > /dev/null
