@@ -13,7 +13,7 @@ namespace mm::sim {
 namespace {
 struct RunCommandOptions {
   std::string scene, out;
-  bool overwrite = false, quiet = false, resume = false;
+  bool overwrite = false, quiet = false, resume = false, repeatable = false;
   int threads = 0;
 };
 
@@ -38,11 +38,16 @@ void add_run_command(CLI::App& app) {
   sub->add_flag("--resume", o->resume,
                 "Continue the run in --out from its checkpoint.mmck (same scene; bit-identical results)");
   sub->add_flag("--quiet", o->quiet, "No progress line");
+  sub->add_flag("--repeatable", o->repeatable,
+                "With threads, a fixed cut of the work between them: a second run on as many threads "
+                "repeats the pressure and energy sums to the last bit (the trajectory repeats either "
+                "way); slower when the cores run at different speeds");
   sub->callback([o] {
     choose_threads(o->threads);
     const Scene scene = read_scene(o->scene);
     RunOptions options{o->out, o->overwrite, !o->quiet};
     options.resume = o->resume;
+    options.repeatable = o->repeatable;
     const RunSummary s = run_scene(scene, options);
     if (s.resumed_from_step >= 0) fmt::print("{}: resumed from the checkpoint at step {}\n", o->scene, s.resumed_from_step);
     fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds, {} spatial sorts\n",

@@ -230,6 +230,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
                 scene.integration.sort_every, scene.integration.candidate_skin);
   system.set_energy_budget(scene.output.energy_budget);
+  system.set_thread_balance(!options.repeatable);
   RunCheckpoint checkpoint;
   checkpoint.scene_fingerprint = scene_fingerprint(scene);
   checkpoint.threads = omp_get_max_threads();
@@ -240,7 +241,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     if (checkpoint.threads != omp_get_max_threads())
       std::fprintf(stderr, "note: %s was written by a run with %d OpenMP threads, this one has %d: "
                    "the trajectory is the same bit for bit; pressure and energy sums, added per "
-                   "thread, differ at round-off (set OMP_NUM_THREADS=%d for those too)\n",
+                   "thread, differ at round-off (set OMP_NUM_THREADS=%d and --repeatable for those too)\n",
                    checkpoint_path.c_str(), checkpoint.threads, omp_get_max_threads(), checkpoint.threads);
   }
 

@@ -13,6 +13,10 @@ struct RunOptions {
   bool progress = true;    // progress line on stderr
   bool resume = false;     // continue from DIR/checkpoint.mmck (bit-identical to an uninterrupted run)
   std::int64_t stop_at_step = 0;  // > 0: stop after this step as on SIGTERM (tests, scripts)
+  // With threads: keep their cut fixed, so that a second run on as many threads repeats the
+  // pressure and energy sums to the last bit (System::set_thread_balance). The trajectory is
+  // the same bit for bit either way.
+  bool repeatable = false;
 };
 
 struct RunSummary {

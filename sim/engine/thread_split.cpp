@@ -5,13 +5,39 @@
 
 namespace mm::sim {
 
+void ThreadSplit::rebalance() {
+  // Too little measured to tell the threads apart (a few steps of a small system): wait for more.
+  constexpr double kMeasuredSeconds = 1e-3;
+  double measured = 0.0, speed_sum = 0.0;
+  for (const Busy& b : busy) {
+    if (!(b.seconds > 0.0 && b.entries > 0.0)) return;
+    measured += b.seconds;
+    speed_sum += b.entries / b.seconds;
+  }
+  if (measured < kMeasuredSeconds) return;
+  // Each thread's share in proportion to its entries per second, half way from the last cut:
+  // the speeds wander with the host's load, and a thread's speed moves a little with its share.
+  // Kept within [0.5, 1.5] of an equal share, so that a thread stalled once cannot be starved.
+  const double equal = 1.0 / static_cast<double>(share.size());
+  double sum = 0.0;
+  for (std::size_t t = 0; t < share.size(); ++t) {
+    const double target = busy[t].entries / busy[t].seconds / speed_sum;
+    share[t] = std::clamp(0.5 * (share[t] + target), 0.5 * equal, 1.5 * equal);
+    sum += share[t];
+  }
+  for (double& s : share) s /= sum;
+  for (Busy& b : busy) b = Busy{};
+}
+
 void ThreadSplit::update(const NeighborList& list, int threads) {
   const std::size_t n = list.rows();
   if (share.size() != static_cast<std::size_t>(threads)) {
     share.assign(threads, 1.0 / threads);
     rows_at.clear();
   }
+  if (busy.size() != static_cast<std::size_t>(threads)) busy.assign(threads, Busy{});
   if (holds_for(list, threads) && first.size() == n) return;
+  if (balance) rebalance();
   // The cuts, as NeighborList::row_split draws them for equal shares.
   rows_at.assign(threads + 1, n);
   rows_at[0] = 0;

@@ -6,8 +6,10 @@
 // ("first") starts it at the background drag and adds directly; higher threads defer what they
 // add to it (ForceTarget::defer) and add it afterwards, thread by thread. With the spatial sort's
 // interface_first the deferred part is only the particles at the border between two threads.
-// The forces do not depend on where the rows are cut (`share`; equal shares of the entries by
-// default). Internal to contact_forces.cpp.
+// The forces do not depend on where the rows are cut (`share`), so the cut follows the threads'
+// measured speed: these vCPUs differ by up to ~40 % while a neighbour loads the host, and an
+// equal cut makes the faster thread wait for the slower at every step. Internal to
+// contact_forces.cpp.
 
 #include <cstddef>
 #include <cstdint>
@@ -22,18 +24,38 @@ namespace mm::sim {
 struct ThreadSplit {
   std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
   int parts = 0;
-  std::vector<double> share;  // of the list's entries, per thread (sum 1); kept if it has `parts` values
+  // of the list's entries, per thread (sum 1): equal at first, kept if it has `parts` values
+  std::vector<double> share;
+  // Whether update() moves the cut to the measured speeds (record()). Off, the cut stays at
+  // `share`, and a run's per-thread sums (the virial, the dissipation) repeat to the last bit.
+  bool balance = true;
   std::vector<std::size_t> rows_at;  // thread t takes rows [rows_at[t], rows_at[t + 1])
   std::vector<std::uint16_t> first;  // per particle, the lowest thread that adds to it
   // per thread, the runs [begin, end) of particles it adds to first: it starts them at the drag
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> first_runs;
 
-  // Derives the above for `parts` threads, unless it already holds for this list's entries.
+  // Derives the above for `parts` threads, unless it already holds for this list's entries. For
+  // a new list, and with `balance`, first sets `share` from what record() measured since the
+  // last cut.
   void update(const NeighborList& list, int parts);
+  // Thread t took `entries` list entries in `seconds` (its rows, one force evaluation).
+  void record(int t, double seconds, std::size_t entries) {
+    busy[t].seconds += seconds;
+    busy[t].entries += static_cast<double>(entries);
+  }
   // Whether rows_at is the cut for this list and thread count.
   bool holds_for(const NeighborList& list, int threads) const {
     return revision == list.revision() && parts == threads && rows_at.size() == static_cast<std::size_t>(threads) + 1;
   }
+
+  // The measurements since the last cut, one cache line per thread: each thread writes its own.
+  struct alignas(64) Busy {
+    double seconds = 0.0, entries = 0.0;
+  };
+  std::vector<Busy> busy;
+
+ private:
+  void rebalance();
 };
 
 // Adds deferred contributions, in the order they were made.

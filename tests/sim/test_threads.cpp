@@ -45,6 +45,8 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
     sorts[t] = s.spatial_sorts();
+    // The cut followed the threads' measured speeds (ThreadSplit::balance): never exactly equal.
+    if (t > 0) EXPECT_NE(s.thread_split().share[0], 1.0 / (t + 1));
   }
   omp_set_num_threads(saved);
   ASSERT_GT(sorts[0], 1);  // sorted again after the start, with a list to take the interface from
@@ -110,4 +112,91 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
     EXPECT_EQ(list.xi_y, list1.xi_y);
   }
   omp_set_num_threads(saved);
+}
+
+// The cut follows the speeds record() measured since the last list: half way from the last
+// cut to shares in proportion to entries per second, kept within [0.5, 1.5] of an equal share.
+TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
+  ParticleSpec spec;
+  spec.count = 3000;
+  spec.initial_volume_fraction = 0.6;
+  spec.seed = 5;
+  ContactParams params;
+  InitialState init = random_packing(spec, true);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 0);
+  omp_set_num_threads(saved);
+  NeighborList list = s.neighbor_list();
+  ThreadSplit split;
+  split.update(list, 2);
+  ASSERT_EQ(split.share, (std::vector<double>{0.5, 0.5}));
+  const std::size_t equal_cut = split.rows_at[1];
+  EXPECT_EQ(equal_cut, list.row_split(1, 2));
+  // thread 1 twice as slow per entry; the same list: the cut holds
+  split.record(0, 1e-3, 2000);
+  split.record(1, 2e-3, 2000);
+  split.update(list, 2);
+  EXPECT_EQ(split.share[0], 0.5);
+  // the next list: half way to 2/3 and 1/3
+  list.build(s.particles(), s.box());
+  split.update(list, 2);
+  EXPECT_NEAR(split.share[0], 0.5 * (0.5 + 2.0 / 3.0), 1e-12);
+  EXPECT_NEAR(split.share[1], 0.5 * (0.5 + 1.0 / 3.0), 1e-12);
+  EXPECT_EQ(split.rows_at[1], first_row_at_share(list.start, split.share[0]));
+  EXPECT_GT(split.rows_at[1], equal_cut);
+  // the first runs follow the new cut: every particle of thread 0's rows is its own
+  for (std::size_t i = 0; i < split.rows_at[1]; ++i) ASSERT_EQ(split.first[i], 0) << i;
+  const std::vector<double> moved = split.share;
+  // less than 1 ms measured: kept until there is more
+  split.record(0, 0.25e-3, 1000);
+  split.record(1, 0.25e-3, 3000);
+  list.build(s.particles(), s.box());
+  split.update(list, 2);
+  EXPECT_EQ(split.share, moved);
+  // a stalled thread is not starved: at most 1.5 x an equal share for the other
+  split.record(0, 1e-3, 1000);
+  split.record(1, 1.0, 1000);
+  for (int k = 0; k < 6; ++k) {
+    list.build(s.particles(), s.box());
+    split.update(list, 2);
+    split.record(0, 1e-3, 1000);
+    split.record(1, 1.0, 1000);
+  }
+  EXPECT_NEAR(split.share[0], 0.75, 1e-12);
+  EXPECT_NEAR(split.share[1], 0.25, 1e-12);
+  // balance off: the cut stays where it is
+  ThreadSplit fixed;
+  fixed.balance = false;
+  fixed.update(list, 2);
+  fixed.record(0, 1e-3, 1000);
+  fixed.record(1, 1e-1, 1000);
+  list.build(s.particles(), s.box());
+  fixed.update(list, 2);
+  EXPECT_EQ(fixed.share, (std::vector<double>{0.5, 0.5}));
+}
+
+// With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
+// per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit.
+TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
+  ParticleSpec spec;
+  spec.count = 2500;
+  spec.initial_volume_fraction = 0.6;
+  spec.seed = 11;
+  ContactParams params;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  double pressure[2];
+  for (int run = 0; run < 2; ++run) {
+    InitialState init = random_packing(spec, true);
+    System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 40);
+    s.set_thread_balance(false);
+    s.set_strain_rate(-1e-3);
+    for (int step = 0; step < 100; ++step) s.step(step == 99);
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), 2);
+    EXPECT_EQ(s.thread_split().share, (std::vector<double>{0.5, 0.5}));
+    pressure[run] = s.last_sums().virial.trace();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(pressure[0], pressure[1]);
 }
