@@ -16,8 +16,8 @@ void ThreadSplit::rebalance() {
   }
   if (measured < kMeasuredSeconds) return;
   // Each thread's share in proportion to its entries per second, half way from the last cut:
-  // the speeds wander with the host's load, and a thread's speed moves a little with its share.
-  // Kept within [0.5, 1.5] of an equal share, so that a thread stalled once cannot be starved.
+  // the speeds wander with the host's load, and one interval's measurement is noisy. Kept within
+  // [0.5, 1.5] x an equal share, so that a thread stalled once is not left without work.
   const double equal = 1.0 / static_cast<double>(share.size());
   double sum = 0.0;
   for (std::size_t t = 0; t < share.size(); ++t) {
@@ -38,7 +38,7 @@ void ThreadSplit::update(const NeighborList& list, int threads) {
   if (busy.size() != static_cast<std::size_t>(threads)) busy.assign(threads, Busy{});
   if (holds_for(list, threads) && first.size() == n) return;
   if (balance) rebalance();
-  // The cuts, as NeighborList::row_split draws them for equal shares.
+  // The cuts at the shares (with equal ones, where NeighborList::row_split draws them).
   rows_at.assign(threads + 1, n);
   rows_at[0] = 0;
   double cumulative = 0.0;

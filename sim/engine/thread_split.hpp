@@ -7,9 +7,9 @@
 // add to it (ForceTarget::defer) and add it afterwards, thread by thread. With the spatial sort's
 // interface_first the deferred part is only the particles at the border between two threads.
 // The forces do not depend on where the rows are cut (`share`), so the cut follows the threads'
-// measured speed: these vCPUs differ by up to ~40 % while a neighbour loads the host, and an
-// equal cut makes the faster thread wait for the slower at every step. Internal to
-// contact_forces.cpp.
+// measured speed: these vCPUs differ by up to ~30-40 % while a neighbour loads the host, the
+// worker's entries cost more at large N (~17 % at 1.25e5), and an equal cut makes the faster
+// thread wait for the slower at every step. Internal to contact_forces.cpp.
 
 #include <cstddef>
 #include <cstdint>

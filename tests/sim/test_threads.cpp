@@ -46,7 +46,9 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     pressure[t] = s.last_sums().virial.trace();
     sorts[t] = s.spatial_sorts();
     // The cut followed the threads' measured speeds (ThreadSplit::balance): never exactly equal.
-    if (t > 0) EXPECT_NE(s.thread_split().share[0], 1.0 / (t + 1));
+    if (t > 0) {
+      EXPECT_NE(s.thread_split().share[0], 1.0 / (t + 1));
+    }
   }
   omp_set_num_threads(saved);
   ASSERT_GT(sorts[0], 1);  // sorted again after the start, with a list to take the interface from
