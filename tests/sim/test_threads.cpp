@@ -9,14 +9,23 @@
 
 using namespace mm::sim;
 
+namespace {
+// A seeded random packing at nu = 0.6 (dense enough for the threaded force loop), on the
+// calling thread count.
+System packed_system(std::size_t count, std::uint64_t seed, const ContactParams& params, std::int64_t sort_every) {
+  ParticleSpec spec;
+  spec.count = count;
+  spec.initial_volume_fraction = 0.6;
+  spec.seed = seed;
+  InitialState init = random_packing(spec, true);
+  return System(std::move(init.particles), init.box_length, params, 0.0037, 0.3, sort_every);
+}
+}  // namespace
+
 // Each particle's contributions are added in the order one thread adds them, so any thread count
 // gives one thread's trajectory bit for bit (thread_split.hpp). 3 threads as well: the first
 // thread's rows then reach past the second's particles into the third's.
 TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
-  ParticleSpec spec;
-  spec.count = 2500;  // above the threading threshold
-  spec.initial_volume_fraction = 0.6;  // dense enough for the threaded loop
-  spec.seed = 11;
   ContactParams params;  // Table 1: plastic, frictional
   params.kc_over_k = 5.0;
   constexpr int kCounts = 3;
@@ -29,9 +38,9 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
   const int saved = omp_get_max_threads();
   for (int t = 0; t < kCounts; ++t) {
     omp_set_num_threads(t + 1);
-    InitialState init = random_packing(spec, true);
-    // sorted every 40 steps: the numbering must not depend on the thread count either
-    System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 40);
+    // 2500 particles, above the threading threshold; sorted every 40 steps: the numbering must
+    // not depend on the thread count either
+    System s = packed_system(2500, 11, params, 40);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 150; ++step)  // measuring steps too, the last with the contacts
       s.step(step % 50 == 49, step == 149 ? &records[t] : nullptr, step == 149 ? &pairs[t] : nullptr);
@@ -76,16 +85,11 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
 // Where the threads' rows are cut (ThreadSplit::share) must not change the forces: a lopsided
 // cut, for 2 and 3 threads, gives one thread's forces, torques and contact history bit for bit.
 TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
-  ParticleSpec spec;
-  spec.count = 3000;
-  spec.initial_volume_fraction = 0.6;
-  spec.seed = 5;
   ContactParams params;
   params.kc_over_k = 5.0;
-  InitialState init = random_packing(spec, true);
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
-  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 50);
+  System s = packed_system(3000, 5, params, 50);
   s.set_strain_rate(-1e-3);
   for (int step = 0; step < 120; ++step) s.step();
   const auto evaluate = [&](int threads, const std::vector<double>& share) {
@@ -119,16 +123,7 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
 // The cut follows the speeds record() measured since the last list: half way from the last
 // cut to shares in proportion to entries per second, kept within [0.5, 1.5] of an equal share.
 TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
-  ParticleSpec spec;
-  spec.count = 3000;
-  spec.initial_volume_fraction = 0.6;
-  spec.seed = 5;
-  ContactParams params;
-  InitialState init = random_packing(spec, true);
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(1);
-  System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 0);
-  omp_set_num_threads(saved);
+  const System s = packed_system(3000, 5, ContactParams{}, 0);
   NeighborList list = s.neighbor_list();
   ThreadSplit split;
   split.update(list, 2);
@@ -181,17 +176,11 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
 // per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit.
 TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
-  ParticleSpec spec;
-  spec.count = 2500;
-  spec.initial_volume_fraction = 0.6;
-  spec.seed = 11;
-  ContactParams params;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
   double pressure[2];
   for (int run = 0; run < 2; ++run) {
-    InitialState init = random_packing(spec, true);
-    System s(std::move(init.particles), init.box_length, params, 0.0037, 0.3, 40);
+    System s = packed_system(2500, 11, ContactParams{}, 40);
     s.set_thread_balance(false);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 100; ++step) s.step(step == 99);
