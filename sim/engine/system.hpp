@@ -84,8 +84,10 @@ class System {
   // (thread_split.hpp): the trajectory is the same bit for bit, but the pressure and energy sums,
   // added per thread, then vary at round-off from run to run. Off, they repeat exactly.
   void set_thread_balance(bool on) { workspace_.split.balance = on; }
-  // How the force loop's rows are cut between the threads, as of the last force evaluation.
+  // How the force loop's rows are cut between the threads, as of the last force evaluation; a
+  // `share` set here (with `balance` off) holds from the next neighbour list on.
   const ThreadSplit& thread_split() const { return workspace_.split; }
+  ThreadSplit& thread_split() { return workspace_.split; }
 
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state

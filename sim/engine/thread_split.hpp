@@ -21,14 +21,24 @@
 
 namespace mm::sim {
 
+// From this many particles the cut follows the threads' speed (ThreadSplit::balance). Below, the
+// border between the threads is a large part of the particles (12 % at N = 5000), and a cut off
+// the spatial sort's interface (interface_first) spreads it over lines both threads write: at
+// N = 5000, with the vCPUs 36 % apart, 2 threads took 4.8-4.9 s balanced against 4.5-4.6 s with
+// equal shares; at 2.7e4 the balance gained 3 %, at 1.25e5 2-6 % (docs/performance.md,
+// nineteenth round).
+inline constexpr std::size_t kBalancedParticles = 20000;
+
 struct ThreadSplit {
   std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
   int parts = 0;
   // of the list's entries, per thread (sum 1): equal at first, kept if it has `parts` values
   std::vector<double> share;
-  // Whether update() moves the cut to the measured speeds (record()). Off, the cut stays at
-  // `share`, and a run's per-thread sums (the virial, the dissipation) repeat to the last bit.
+  // Whether update() moves the cut to the measured speeds (record()), from `balance_from`
+  // particles. Off, the cut stays at `share`, and a run's per-thread sums (the virial, the
+  // dissipation) repeat to the last bit.
   bool balance = true;
+  std::size_t balance_from = kBalancedParticles;
   std::vector<std::size_t> rows_at;  // thread t takes rows [rows_at[t], rows_at[t + 1])
   std::vector<std::uint16_t> first;  // per particle, the lowest thread that adds to it
   // per thread, the runs [begin, end) of particles it adds to first: it starts them at the drag
@@ -38,19 +48,32 @@ struct ThreadSplit {
   // a new list, and with `balance`, first sets `share` from what record() measured since the
   // last cut.
   void update(const NeighborList& list, int parts);
-  // Thread t took `entries` list entries in `seconds` (its rows, one force evaluation).
-  void record(int t, double seconds, std::size_t entries) {
-    busy[t].seconds += seconds;
-    busy[t].entries += static_cast<double>(entries);
-  }
+  // Thread t took its `entries` list entries in `seconds` (its rows, one force evaluation).
+  void record(int t, double seconds, std::size_t entries) { busy[t].add(seconds, entries); }
   // Whether rows_at is the cut for this list and thread count.
   bool holds_for(const NeighborList& list, int threads) const {
     return revision == list.revision() && parts == threads && rows_at.size() == static_cast<std::size_t>(threads) + 1;
   }
 
-  // The measurements since the last cut, one cache line per thread: each thread writes its own.
+  // The measurements since the last cut, per thread on lines of its own: each thread writes its
+  // own. The same cut gives a thread the same entries at every evaluation.
   struct alignas(64) Busy {
-    double seconds = 0.0, entries = 0.0;
+    static constexpr std::size_t kSamples = 256;  // the last ones kept, for their median
+    std::vector<double> seconds;
+    std::size_t evaluations = 0;
+    double entries = 0.0, total_seconds = 0.0;
+    void add(double s, std::size_t e) {
+      if (seconds.size() < kSamples) seconds.push_back(s);
+      else seconds[evaluations % kSamples] = s;
+      ++evaluations;
+      entries = static_cast<double>(e);
+      total_seconds += s;
+    }
+    void clear() {
+      seconds.clear();
+      evaluations = 0;
+      entries = total_seconds = 0.0;
+    }
   };
   std::vector<Busy> busy;
 

@@ -54,9 +54,9 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     counts[t] = s.contact_counts();
     pressure[t] = s.last_sums().virial.trace();
     sorts[t] = s.spatial_sorts();
-    // The cut followed the threads' measured speeds (ThreadSplit::balance): never exactly equal.
+    // below kBalancedParticles the cut stays at equal shares (the balanced cut: the test below)
     if (t > 0) {
-      EXPECT_NE(s.thread_split().share[0], 1.0 / (t + 1));
+      EXPECT_EQ(s.thread_split().share[0], 1.0 / (t + 1));
     }
   }
   omp_set_num_threads(saved);
@@ -121,23 +121,32 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
 }
 
 // The cut follows the speeds record() measured since the last list: half way from the last
-// cut to shares in proportion to entries per second, kept within [0.5, 1.5] of an equal share.
+// cut to shares in proportion to entries per second (by each thread's median evaluation), kept
+// within [0.5, 1.5] of an equal share.
 TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   const System s = packed_system(3000, 5, ContactParams{}, 0);
   NeighborList list = s.neighbor_list();
   ThreadSplit split;
+  split.balance_from = 0;  // the rule itself, on a small list
   split.update(list, 2);
   ASSERT_EQ(split.share, (std::vector<double>{0.5, 0.5}));
   const std::size_t equal_cut = split.rows_at[1];
   EXPECT_EQ(equal_cut, list.row_split(1, 2));
+  // `evaluations` force evaluations of `seconds` each, `entries` each, by thread t
+  const auto measure = [](ThreadSplit& into, int t, double seconds, std::size_t entries, int evaluations) {
+    for (int k = 0; k < evaluations; ++k) into.record(t, seconds, entries);
+  };
+  const auto next_list = [&](ThreadSplit& into) {
+    list.build(s.particles(), s.box());
+    into.update(list, 2);
+  };
   // thread 1 twice as slow per entry; the same list: the cut holds
-  split.record(0, 1e-3, 2000);
-  split.record(1, 2e-3, 2000);
+  measure(split, 0, 0.1e-3, 2000, 10);
+  measure(split, 1, 0.2e-3, 2000, 10);
   split.update(list, 2);
   EXPECT_EQ(split.share[0], 0.5);
   // the next list: half way to 2/3 and 1/3
-  list.build(s.particles(), s.box());
-  split.update(list, 2);
+  next_list(split);
   EXPECT_NEAR(split.share[0], 0.5 * (0.5 + 2.0 / 3.0), 1e-12);
   EXPECT_NEAR(split.share[1], 0.5 * (0.5 + 1.0 / 3.0), 1e-12);
   EXPECT_EQ(split.rows_at[1], first_row_at_share(list.start, split.share[0]));
@@ -145,32 +154,80 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   // the first runs follow the new cut: every particle of thread 0's rows is its own
   for (std::size_t i = 0; i < split.rows_at[1]; ++i) ASSERT_EQ(split.first[i], 0) << i;
   const std::vector<double> moved = split.share;
-  // less than 1 ms measured: kept until there is more
-  split.record(0, 0.25e-3, 1000);
-  split.record(1, 0.25e-3, 3000);
-  list.build(s.particles(), s.box());
-  split.update(list, 2);
+  // too little measured, in time (under 1 ms) or in evaluations (under 8): kept until there is more
+  measure(split, 0, 0.02e-3, 1000, 10);
+  measure(split, 1, 0.02e-3, 3000, 10);
+  next_list(split);
   EXPECT_EQ(split.share, moved);
-  // a stalled thread is not starved: at most 1.5 x an equal share for the other
-  split.record(0, 1e-3, 1000);
-  split.record(1, 1.0, 1000);
+  ThreadSplit few;
+  few.balance_from = 0;
+  few.update(list, 2);
+  measure(few, 0, 1e-3, 1000, 7);
+  measure(few, 1, 2e-3, 1000, 7);
+  next_list(few);
+  EXPECT_EQ(few.share, (std::vector<double>{0.5, 0.5}));
+  // Stalls are not slowness. After a cut moved to steady speeds, thread 1 as fast as thread 0 but
+  // for 6 of its 12 evaluations, taken 20 x as long (another process on its CPU): neither the
+  // mean nor the median would see that; the cut goes half way back to equal shares.
+  ThreadSplit stalled;
+  stalled.balance_from = 0;
+  stalled.update(list, 2);
+  measure(stalled, 0, 0.1e-3, 2000, 10);
+  measure(stalled, 1, 0.2e-3, 2000, 10);
+  next_list(stalled);
+  const double steady = 0.5 * (0.5 + 2.0 / 3.0);
+  ASSERT_NEAR(stalled.share[0], steady, 1e-12);
+  measure(stalled, 0, 0.2e-3, 2000, 12);
+  measure(stalled, 1, 0.2e-3, 2000, 6);
+  measure(stalled, 1, 4e-3, 2000, 6);
+  next_list(stalled);
+  EXPECT_NEAR(stalled.share[0], 0.5 * (steady + 0.5), 1e-12);
+  // a thread slow at every evaluation is slow: but not left without work, at most 1.5 x an
+  // equal share for the other
   for (int k = 0; k < 6; ++k) {
-    list.build(s.particles(), s.box());
-    split.update(list, 2);
-    split.record(0, 1e-3, 1000);
-    split.record(1, 1.0, 1000);
+    measure(split, 0, 1e-3, 1000, 10);
+    measure(split, 1, 1.0, 1000, 10);
+    next_list(split);
   }
   EXPECT_NEAR(split.share[0], 0.75, 1e-12);
   EXPECT_NEAR(split.share[1], 0.25, 1e-12);
   // balance off: the cut stays where it is
   ThreadSplit fixed;
   fixed.balance = false;
+  fixed.balance_from = 0;
   fixed.update(list, 2);
-  fixed.record(0, 1e-3, 1000);
-  fixed.record(1, 1e-1, 1000);
-  list.build(s.particles(), s.box());
-  fixed.update(list, 2);
+  measure(fixed, 0, 1e-3, 1000, 10);
+  measure(fixed, 1, 1e-1, 1000, 10);
+  next_list(fixed);
   EXPECT_EQ(fixed.share, (std::vector<double>{0.5, 0.5}));
+}
+
+// A cut that moves during a run (as ThreadSplit::balance moves it, from kBalancedParticles)
+// still gives one thread's trajectory bit for bit. The cut is set by hand half way through, so
+// that the test does not depend on the timings.
+TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], wz[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System s = packed_system(kBalancedParticles, 17, params, 40);
+    s.set_strain_rate(-1e-3);
+    for (int step = 0; step < 40; ++step) s.step();
+    s.thread_split().balance = false;
+    s.thread_split().share = {0.62, 0.38};
+    for (int step = 0; step < 40; ++step) s.step();
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
+    if (t == 1) {  // the new cut took effect at a list built after it was set
+      EXPECT_EQ(s.thread_split().rows_at[1], first_row_at_share(s.neighbor_list().start, 0.62));
+    }
+    x[t] = s.particles().x;
+    wz[t] = s.particles().wz;
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(wz[0], wz[1]);
 }
 
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
