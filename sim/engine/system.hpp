@@ -81,8 +81,9 @@ class System {
   // steps that measure still count theirs, but the running total is no longer complete.
   void set_energy_budget(bool on) { energy_budget_ = on; }
   // On (the default), the threads' cut of the force loop's rows follows their measured speed
-  // (thread_split.hpp): the trajectory is the same bit for bit, but the pressure and energy sums,
-  // added per thread, then vary at round-off from run to run. Off, they repeat exactly.
+  // from kBalancedParticles (thread_split.hpp): the trajectory is the same bit for bit, but the
+  // pressure and energy sums, added per thread, then vary at round-off from run to run. Off, they
+  // repeat exactly.
   void set_thread_balance(bool on) { workspace_.split.balance = on; }
   // How the force loop's rows are cut between the threads, as of the last force evaluation; a
   // `share` set here (with `balance` off) holds from the next neighbour list on.

@@ -6,9 +6,9 @@
 // ("first") starts it at the background drag and adds directly; higher threads defer what they
 // add to it (ForceTarget::defer) and add it afterwards, thread by thread. With the spatial sort's
 // interface_first the deferred part is only the particles at the border between two threads.
-// The forces do not depend on where the rows are cut (`share`), so the cut follows the threads'
-// measured speed: these vCPUs differ by up to ~30-40 % while a neighbour loads the host, the
-// worker's entries cost more at large N (~17 % at 1.25e5), and an equal cut makes the faster
+// The forces do not depend on where the rows are cut (`share`), so from kBalancedParticles the
+// cut follows the threads' measured speed: these vCPUs differ by up to ~30-40 % at times, the
+// worker's entries have cost up to 17 % more at 1.25e5, and an equal cut makes the faster
 // thread wait for the slower at every step. Internal to contact_forces.cpp.
 
 #include <cstddef>
