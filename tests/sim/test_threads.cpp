@@ -140,6 +140,13 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
     list.build(s.particles(), s.box());
     into.update(list, 2);
   };
+  // a cut for this list at equal shares, that balances whatever the particle count
+  const auto equal_split = [&] {
+    ThreadSplit fresh;
+    fresh.balance_from = 0;
+    fresh.update(list, 2);
+    return fresh;
+  };
   // thread 1 twice as slow per entry; the same list: the cut holds
   measure(split, 0, 0.1e-3, 2000, 10);
   measure(split, 1, 0.2e-3, 2000, 10);
@@ -159,9 +166,7 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   measure(split, 1, 0.02e-3, 3000, 10);
   next_list(split);
   EXPECT_EQ(split.share, moved);
-  ThreadSplit few;
-  few.balance_from = 0;
-  few.update(list, 2);
+  ThreadSplit few = equal_split();
   measure(few, 0, 1e-3, 1000, 7);
   measure(few, 1, 2e-3, 1000, 7);
   next_list(few);
@@ -169,9 +174,7 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   // Stalls are not slowness. After a cut moved to steady speeds, thread 1 as fast as thread 0 but
   // for 6 of its 12 evaluations, taken 20 x as long (another process on its CPU): neither the
   // mean nor the median would see that; the cut goes half way back to equal shares.
-  ThreadSplit stalled;
-  stalled.balance_from = 0;
-  stalled.update(list, 2);
+  ThreadSplit stalled = equal_split();
   measure(stalled, 0, 0.1e-3, 2000, 10);
   measure(stalled, 1, 0.2e-3, 2000, 10);
   next_list(stalled);
@@ -192,10 +195,8 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   EXPECT_NEAR(split.share[0], 0.75, 1e-12);
   EXPECT_NEAR(split.share[1], 0.25, 1e-12);
   // balance off: the cut stays where it is
-  ThreadSplit fixed;
+  ThreadSplit fixed = equal_split();
   fixed.balance = false;
-  fixed.balance_from = 0;
-  fixed.update(list, 2);
   measure(fixed, 0, 1e-3, 1000, 10);
   measure(fixed, 1, 1e-1, 1000, 10);
   next_list(fixed);
