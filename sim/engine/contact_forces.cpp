@@ -290,9 +290,10 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         out.first = ws.split.first.data();
         out.thread = static_cast<std::uint16_t>(t);
         out.deferred = &ws.deferred[t];
-        const double started = omp_get_wtime();
+        const bool timed = ws.split.balances(n);
+        const double started = timed ? omp_get_wtime() : 0.0;
         rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
-        ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
+        if (timed) ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
 #pragma omp barrier
         // Deferred contributions, thread after thread: thread u's go to particles of threads
         // below it, which are done now, and of u itself; the last thread's only to its own.

@@ -60,7 +60,7 @@ void ThreadSplit::update(const NeighborList& list, int threads) {
     for (Busy& b : busy) b.seconds.reserve(Busy::kSamples);  // record() then never allocates
   }
   if (holds_for(list, threads) && first.size() == n) return;
-  if (balance && n >= balance_from) rebalance();
+  if (balances(n)) rebalance();
   // The cuts at the shares (with equal ones, where NeighborList::row_split draws them).
   rows_at.assign(threads + 1, n);
   rows_at[0] = 0;

@@ -48,6 +48,9 @@ struct ThreadSplit {
   // a new list, and with `balance`, first sets `share` from what record() measured since the
   // last cut.
   void update(const NeighborList& list, int parts);
+  // Whether the cut of a list of `particles` rows follows record()'s measurements; the force
+  // loop times its threads only then.
+  bool balances(std::size_t particles) const { return balance && particles >= balance_from; }
   // Thread t took its `entries` list entries in `seconds` (its rows, one force evaluation).
   void record(int t, double seconds, std::size_t entries) { busy[t].add(seconds, entries); }
   // Whether rows_at is the cut for this list and thread count.

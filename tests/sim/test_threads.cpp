@@ -232,13 +232,14 @@ TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
 }
 
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
-// per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit.
+// per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit. At
+// kBalancedParticles, where the balance would otherwise move the cut.
 TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
   double pressure[2];
   for (int run = 0; run < 2; ++run) {
-    System s = packed_system(2500, 11, ContactParams{}, 40);
+    System s = packed_system(kBalancedParticles, 11, ContactParams{}, 40);
     s.set_thread_balance(false);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 100; ++step) s.step(step == 99);
