@@ -39,9 +39,9 @@ void add_run_command(CLI::App& app) {
                 "Continue the run in --out from its checkpoint.mmck (same scene; bit-identical results)");
   sub->add_flag("--quiet", o->quiet, "No progress line");
   sub->add_flag("--repeatable", o->repeatable,
-                "With threads, a fixed cut of the work between them: a second run on as many threads "
-                "repeats the pressure and energy sums to the last bit (the trajectory repeats either "
-                "way); slower when the cores run at different speeds");
+                "With threads, no timing decides whether a step runs on them or how they cut the work: "
+                "a second run on as many threads repeats the pressure and energy sums to the last bit "
+                "(the trajectory repeats either way); slower on a loaded machine or uneven cores");
   sub->callback([o] {
     choose_threads(o->threads);
     const Scene scene = read_scene(o->scene);
@@ -53,6 +53,15 @@ void add_run_command(CLI::App& app) {
     fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds, {} spatial sorts\n",
                o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
                s.final_volume_fraction, s.neighbor_builds, s.spatial_sorts);
+    if (s.steps_on_threads + s.steps_on_one_thread > 0) {
+      fmt::print("{}: {} steps could run on {} threads: {} did, {} ran on one", o->scene,
+                 s.steps_on_threads + s.steps_on_one_thread, omp_get_max_threads(), s.steps_on_threads,
+                 s.steps_on_one_thread);
+      if (s.thread_trials > 0)
+        fmt::print(" ({} timing trials; the last: {:.1f} us a step on the threads, {:.1f} on one)", s.thread_trials,
+                   1e6 * s.trial_seconds_on_threads, 1e6 * s.trial_seconds_on_one);
+      fmt::print("\n");
+    }
     if (s.checkpoints > 0)
       fmt::print("{}: {} checkpoints, {:.2f} MB each, {:.1f} ms per write (outputs flushed and fsynced)\n",
                  o->scene, s.checkpoints, s.checkpoint_bytes / 1e6, 1e3 * s.checkpoint_seconds / s.checkpoints);

@@ -214,7 +214,7 @@ template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                      const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
   const std::size_t n = p.size();
-  const int threads = force_loop_threads(list, n);
+  const int threads = o.one_thread ? 1 : force_loop_threads(list, n);
   // energy the background damping dissipates in this step (known already if the drift started it)
   double damping = o.drag_started.value_or(0.0);
   if (o.contact_count) o.contact_count->assign(n, 0);

@@ -58,9 +58,9 @@ struct ForceSums {
 // slower on 2 threads, its dense state (4.6) 1.2-1.8 x faster.
 inline constexpr double kThreadedEntriesPerParticle = 3.0;
 
-// How many threads the force loop (and with it the integrator) uses for this list: all of
-// OpenMP's, or 1 below the thresholds above. Depends on the state, never on timing, so a run
-// is as reproducible as with a fixed count.
+// How many threads the force loop (and with it the integrator) can use for this list: all of
+// OpenMP's, or 1 below the thresholds above. Depends on the state only; whether they then do is
+// System's ThreadChoice (thread_choice.hpp), unless `run --repeatable`.
 int force_loop_threads(const NeighborList& list, std::size_t particles);
 // Whether the state is one for threads (the thresholds above), whatever their number.
 bool force_loop_threadable(const NeighborList& list, std::size_t particles);
@@ -87,6 +87,9 @@ struct ForceLoopOptions {
   // Set: the forces and torques already hold the background drag -gamma v (the drift wrote it,
   // drift_particles), which dissipates this energy in the step; the loop adds the contacts only.
   std::optional<double> drag_started;
+  // One thread whatever the state allows (System's ThreadChoice found threads slower): the same
+  // forces, bit for bit.
+  bool one_thread = false;
 };
 
 // The row of each entry of the half list (row[k] = i for k in [start[i], start[i + 1])), derived

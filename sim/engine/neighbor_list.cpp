@@ -33,9 +33,9 @@ void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::
 // out) puts rows [begin, end) into out and each row's length into row_start[a + 1]; the threads'
 // rows are then joined in order into row_j, and row_start made offsets.
 template <class Fill>
-void rows_by_threads(std::size_t n, std::vector<std::vector<std::uint32_t>>& thread_rows,
+void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std::uint32_t>>& thread_rows,
                      std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill) {
-  const int threads = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = n >= kThreadedParticles && !one_thread ? std::max(1, omp_get_max_threads()) : 1;
   thread_rows.resize(threads);
 #pragma omp parallel num_threads(threads)
   {
@@ -171,7 +171,7 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
     }
     out.resize(m);
   };
-  rows_by_threads(n, thread_rows_, start, j, fill);
+  rows_by_threads(n, one_thread_, thread_rows_, start, j, fill);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
@@ -201,7 +201,7 @@ void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& bo
     out.clear();
     collect_rows(p, box, nc, skin, begin, end, out, row_start.data());
   };
-  rows_by_threads(n, thread_rows_, row_start, row_j, fill);
+  rows_by_threads(n, one_thread_, thread_rows_, row_start, row_j, fill);
 }
 
 void NeighborList::bin_into_cells(const Particles& p, int nc, double L) {

@@ -39,6 +39,9 @@ class NeighborList {
     candidates_valid_ = false;
   }
   void build(const Particles& p, const PeriodicCube& box);
+  // On: build() runs on one thread whatever N (System's ThreadChoice found threads slower). The
+  // list is the same either way.
+  void set_one_thread(bool on) { one_thread_ = on; }
   // Whether the list still holds, particle by particle, for the loop that moves the particles
   // and checks them in the same pass (System::advance_positions).
   struct DisplacementCheck {
@@ -120,6 +123,7 @@ class NeighborList {
   std::vector<int> cell_xyz_;
   std::vector<double> binned_x_, binned_y_, binned_z_, binned_radius_;
   std::vector<std::vector<std::uint32_t>> thread_rows_;  // each thread's rows at a build
+  bool one_thread_ = false;
 };
 
 }  // namespace mm::sim

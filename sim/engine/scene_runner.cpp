@@ -230,7 +230,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
                 scene.integration.sort_every, scene.integration.candidate_skin);
   system.set_energy_budget(scene.output.energy_budget);
-  system.set_thread_balance(!options.repeatable);
+  system.set_adaptive_threads(!options.repeatable);
   RunCheckpoint checkpoint;
   checkpoint.scene_fingerprint = scene_fingerprint(scene);
   checkpoint.threads = omp_get_max_threads();
@@ -385,6 +385,12 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   summary.final_volume_fraction = system.volume_fraction();
   summary.neighbor_builds = system.neighbor_list().builds();
   summary.spatial_sorts = system.spatial_sorts();
+  const ThreadChoice& choice = system.thread_choice();
+  summary.steps_on_threads = choice.steps_on_threads();
+  summary.steps_on_one_thread = choice.steps_on_one();
+  summary.thread_trials = choice.trials();
+  summary.trial_seconds_on_threads = choice.last_means()[0];
+  summary.trial_seconds_on_one = choice.last_means()[1];
   summary.interrupted = interrupted;
   return summary;
 }

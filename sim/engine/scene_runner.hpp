@@ -13,9 +13,9 @@ struct RunOptions {
   bool progress = true;    // progress line on stderr
   bool resume = false;     // continue from DIR/checkpoint.mmck (bit-identical to an uninterrupted run)
   std::int64_t stop_at_step = 0;  // > 0: stop after this step as on SIGTERM (tests, scripts)
-  // With threads: keep their cut fixed, so that a second run on as many threads repeats the
-  // pressure and energy sums to the last bit (System::set_thread_balance). The trajectory is
-  // the same bit for bit either way.
+  // With threads: no timing decides how many run a step or how they cut the work, so that a
+  // second run on as many threads repeats the pressure and energy sums to the last bit
+  // (System::set_adaptive_threads). The trajectory is the same bit for bit either way.
   bool repeatable = false;
 };
 
@@ -26,6 +26,11 @@ struct RunSummary {
   double final_volume_fraction = 0.0;
   std::size_t neighbor_builds = 0;
   std::int64_t spatial_sorts = 0;  // renumberings of the particles in space (sort_every)
+  // Of the steps that could run on threads (kThreadedParticles and more, OpenMP's threads > 1),
+  // those that did and those that ran on one thread (System::thread_choice: its trials, and
+  // where it found one thread faster), and the trials with the last one's mean steps.
+  std::int64_t steps_on_threads = 0, steps_on_one_thread = 0, thread_trials = 0;
+  double trial_seconds_on_threads = 0.0, trial_seconds_on_one = 0.0;
   bool interrupted = false;  // stopped by SIGINT/SIGTERM after writing a final snapshot
   std::int64_t resumed_from_step = -1;  // the checkpoint's step, or -1 for a fresh run
   std::size_t checkpoints = 0;          // checkpoints written, their total time, the last one's size

@@ -202,8 +202,10 @@ void System::sort_particles() {
   std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
   // Whenever threads could take the state, whatever their number: the numbering, and with it
   // the order of every sum, is then the same for any thread count (thread_split.hpp).
-  if (force_loop_threadable(list_, p_.size()))
-    interface_first(order, list_.start, list_.j, kInterfaceParts);
+  const bool packed = force_loop_threadable(list_, p_.size());
+  if (packed) interface_first(order, list_.start, list_.j, kInterfaceParts);
+  if (packed && !border_packed_) thread_choice_.border_packed();
+  border_packed_ = packed;
   permute_particles(p_, order);
   list_.renumber(order);
   if (counts_.size() == order.size()) {
@@ -215,10 +217,11 @@ void System::sort_particles() {
 }
 
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                             std::optional<double> drag_started) {
+                             std::optional<double> drag_started, bool one_thread) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
+    list_.set_one_thread(one_thread);
     list_.build(p_, box_);
     rebuild_due_ = false;
   }
@@ -231,18 +234,30 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.elastic_energy = measure;
   o.energy_budget = energy_budget_;
   o.drag_started = drag_started;
+  o.one_thread = one_thread;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
   dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
 
 void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
-  threaded_ = force_loop_threads(list_, p_.size()) > 1;
+  const std::size_t n = p_.size();
+  // Threads can run the list builds from kThreadedParticles, and the force loop and the
+  // integrator where the state is dense enough too (force_loop_threads); the timing then decides
+  // whether they do (thread_choice.hpp).
+  const int openmp = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+  const double entries_per_particle =
+      list_.rows() == n && n > 0 ? static_cast<double>(list_.start[n]) / static_cast<double>(n) : 0.0;
+  const bool one_thread = thread_choice_.threads(openmp, entries_per_particle) == 1;
+  threaded_ = !one_thread && force_loop_threads(list_, n) > 1;
+  const bool timed = thread_choice_.timing();
+  const double started = timed ? omp_get_wtime() : 0.0;
   const double drag_energy = advance_positions();
-  evaluate_forces(measure, records, pairs, drag_energy);
+  evaluate_forces(measure, records, pairs, drag_energy, one_thread);
   kick_pending_ = true;  // step 5, left to the next drift unless the state is looked at first
   time_ += dt_;
   ++step_;
+  thread_choice_.step_done(timed ? omp_get_wtime() - started : 0.0, !measure);
 }
 
 }  // namespace mm::sim

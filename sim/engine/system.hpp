@@ -21,6 +21,7 @@
 #include "sim/engine/contact_forces.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
+#include "sim/engine/thread_choice.hpp"
 
 namespace mm::sim {
 
@@ -80,11 +81,17 @@ class System {
   // Off: the force loop skips the per-contact dissipation sums (5-10 % of a frictional step);
   // steps that measure still count theirs, but the running total is no longer complete.
   void set_energy_budget(bool on) { energy_budget_ = on; }
-  // On (the default), the threads' cut of the force loop's rows follows their measured speed
-  // from kBalancedParticles (thread_split.hpp): the trajectory is the same bit for bit, but the
-  // pressure and energy sums, added per thread, then vary at round-off from run to run. Off, they
-  // repeat exactly.
-  void set_thread_balance(bool on) { workspace_.split.balance = on; }
+  // On (the default), timing decides two things: whether a step runs on the threads or on one
+  // (thread_choice.hpp), and, from kBalancedParticles, where the threads' cut of the force loop's
+  // rows falls (thread_split.hpp). The trajectory is the same bit for bit, but the pressure and
+  // energy sums, added per thread, then vary at round-off from run to run. Off, the state alone
+  // decides both, and those sums repeat exactly.
+  void set_adaptive_threads(bool on) {
+    workspace_.split.balance = on;
+    thread_choice_.adaptive = on;
+  }
+  // The timing of threads against one thread, as of the last step.
+  const ThreadChoice& thread_choice() const { return thread_choice_; }
   // How the force loop's rows are cut between the threads, as of the last force evaluation; a
   // `share` set here (with `balance` off) holds from the next neighbour list on.
   const ThreadSplit& thread_split() const { return workspace_.split; }
@@ -98,7 +105,7 @@ class System {
   double advance_positions();
   // 4., the forces. drag_started: the drift's drag energy, when the forces already hold the drag.
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                       std::optional<double> drag_started);
+                       std::optional<double> drag_started, bool one_thread = false);
   // 5., the closing half kick, if the last step left it to the next drift. Const: it changes
   // how the state is stored, not the state.
   void close_half_kick() const;
@@ -125,11 +132,13 @@ class System {
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
   double mean_radius_ = 0.0;
   bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
+  bool border_packed_ = false; // the last renumbering packed the threads' border (interface_first)
   bool rebuild_due_ = false;   // set by advance_positions(): a particle moved beyond the skin
   bool energy_budget_ = true;
   mutable bool kick_pending_ = false;  // v and omega are half a kick short of the step's end
   ForceSums sums_;
   ForceWorkspace workspace_;
+  ThreadChoice thread_choice_;
   std::vector<std::uint32_t> counts_;
 };
 

@@ -214,9 +214,9 @@ TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
     System s = packed_system(kBalancedParticles, 17, params, 40);
+    s.set_adaptive_threads(false);  // every step on the threads, the cut at the shares set here
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 40; ++step) s.step();
-    s.thread_split().balance = false;
     s.thread_split().share = {0.62, 0.38};
     for (int step = 0; step < 40; ++step) s.step();
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
@@ -240,7 +240,7 @@ TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
   double pressure[2];
   for (int run = 0; run < 2; ++run) {
     System s = packed_system(kBalancedParticles, 11, ContactParams{}, 40);
-    s.set_thread_balance(false);
+    s.set_adaptive_threads(false);
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 100; ++step) s.step(step == 99);
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), 2);
@@ -249,4 +249,30 @@ TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
   }
   omp_set_num_threads(saved);
   EXPECT_EQ(pressure[0], pressure[1]);
+}
+
+// The thread count that changes from step to step (ThreadChoice's trials alternate the threads and
+// one thread in windows; it then settles on either) gives one thread's trajectory bit for bit.
+TEST(Threads, ATrialOfTheThreadCountGivesTheSerialTrajectoryBitForBit) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], wz[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System s = packed_system(2500, 23, params, 40);
+    s.set_strain_rate(-1e-3);
+    // the first renumbering that packs the threads' border (step 40) starts a trial
+    for (int step = 0; step < 400; ++step) s.step(step % 100 == 99);
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
+    if (t == 1) {  // both counts ran, more than a window each
+      EXPECT_GT(s.thread_choice().steps_on_one(), ThreadChoice::kWindowSteps);
+      EXPECT_GT(s.thread_choice().steps_on_threads(), ThreadChoice::kWindowSteps);
+    }
+    x[t] = s.particles().x;
+    wz[t] = s.particles().wz;
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(wz[0], wz[1]);
 }

@@ -1,0 +1,92 @@
+#pragma once
+// Whether a step runs on OpenMP's threads or on one, chosen by timing both now and then. Threads
+// run a step's neighbour build from kThreadedParticles, and its force loop and integrator where
+// the state is dense enough too (force_loop_threads): that rule says when threads can pay; whether
+// they do depends on what it cannot see. On these 2-vCPU machines two threads gave 1.3-1.7 x on a dense 5000-particle state
+// when the host placed the vCPUs well, and were 1.3-1.9 x slower than one thread beside one other
+// busy process, 22-27 x slower beside 4-10 (docs/performance.md, nineteenth round). The forces,
+// and so the trajectory, are the same bit for bit on any thread count (thread_split.hpp); only
+// the per-thread sums (pressure, energies) differ at round-off, so `run --repeatable` turns the
+// choice off (System::set_adaptive_threads).
+//
+// A trial alternates windows of steps on the threads and on one thread and keeps the count with
+// the shorter mean step. The mean, not the median: a thread whose CPU the OS shares with another
+// process stalls for a time slice every few ms, and those stalls are the cost (beside a busy loop
+// the median step on 2 threads was 166 us against 219 on one, and the run took 2.5 x as long).
+// Windows are long against the time slices; steps that measure the observables, slower on either
+// count, are not compared. Trials repeat, further apart while they confirm the choice, and at once
+// when the state's list entries per particle have changed by a quarter (a packing that densifies
+// gains more from threads). A trial costs at most kTrialShare of the time it governs.
+
+#include <array>
+#include <cstdint>
+
+namespace mm::sim {
+
+class ThreadChoice {
+ public:
+  static constexpr int kWindowSteps = 16;     // timed steps of one count at least, then the other
+  static constexpr double kWindowSeconds = 0.02;  // and as many as take this long
+  static constexpr int kSkippedSteps = 2;     // of each window, untimed: caches move to the new count
+  static constexpr int kWindowsPerCount = 3;  // alternated: a drift of the machine's speed cancels
+  static constexpr std::int64_t kSettleSteps = 256;  // before the first trial: caches and list warm up
+  static constexpr std::int64_t kFirstInterval = 2048, kLongestInterval = 32768;  // steps between trials
+  static constexpr double kTrialShare = 0.02;
+  // One thread must be this much faster for settled steps to leave the threads (the rule by
+  // state, which is right on an idle machine, and trials of near-equal counts scatter by a few %);
+  // the threads need only be faster to come back.
+  static constexpr double kMargin = 0.05;
+  static constexpr double kEntriesChange = 0.25;
+  static constexpr double kClearRatio = 1.5;  // a count this much slower loses the trial at once
+
+  // Off: threads() returns `allowed`, and nothing is timed.
+  bool adaptive = true;
+
+  // The threads for the next step: `allowed` (OpenMP's, where the particles are enough for
+  // threads) or 1. `entries_per_particle` of the current neighbour list.
+  int threads(int allowed, double entries_per_particle);
+  // Whether the step about to run (the one threads() was just asked for) is to be timed.
+  bool timing() const { return in_trial_ && step_in_window_ >= kSkippedSteps; }
+  // After every step: it took `seconds` (read only when timing() was true before it). `typical`
+  // is false for a step that also measured the observables, slower and not compared.
+  void step_done(double seconds, bool typical);
+
+  // The particles were renumbered with the threads' border packed (interface_first) where it was
+  // not: threads pay more from now on, so the next trial comes at once. Measured on the benchmark
+  // scene: as it became dense enough for threads, before that renumbering, 2 threads took 189 us
+  // a step against 157 on one; after it, 143 against 184.
+  void border_packed() { steps_to_trial_ = 0; }
+  // What the last trial decided: the threads of settled steps (0 before any trial).
+  int chosen() const { return decided_; }
+  std::int64_t trials() const { return trials_; }
+  // The mean steps of the last trial, seconds: [0] on the threads, [1] on one thread.
+  const std::array<double, 2>& last_means() const { return means_; }
+  // Steps until the next trial.
+  std::int64_t steps_to_trial() const { return steps_to_trial_; }
+  // Of the steps threads could run (allowed > 1), how many did and how many ran on one thread.
+  std::int64_t steps_on_threads() const { return steps_on_threads_; }
+  std::int64_t steps_on_one() const { return steps_on_one_; }
+
+ private:
+  void start_trial(double entries_per_particle);
+  void decide();
+  int window_threads() const;
+
+  int allowed_ = 1;   // the threads allowed at the last step
+  bool one_ = false;  // settled steps run on one thread (else on `allowed_`)
+  int decided_ = 0;
+  bool in_trial_ = false;
+  int window_ = 0, step_in_window_ = 0, window_timed_ = 0;
+  double window_seconds_ = 0.0;
+  bool threads_first_ = true;  // whether the trial's even windows run on the threads
+  std::int64_t steps_to_trial_ = kSettleSteps, interval_ = kFirstInterval, trials_ = 0;
+  std::int64_t steps_on_threads_ = 0, steps_on_one_ = 0;
+  double entries_at_trial_ = 0.0;
+  // of the trial, [0] on the threads, [1] on one thread: seconds of the timed steps, their
+  // number, and all steps
+  std::array<double, 2> seconds_{0.0, 0.0};
+  std::array<std::int64_t, 2> timed_{0, 0}, steps_{0, 0};
+  std::array<double, 2> means_{0.0, 0.0};
+};
+
+}  // namespace mm::sim
