@@ -58,8 +58,9 @@ void ThreadChoice::step_done(double seconds, bool typical) {
   window_timed_ = 0;
   window_seconds_ = 0.0;
   ++window_;
-  // A count this much slower after a window of each loses without more windows: beside 4 busy
-  // processes a step on 2 threads took 30 ms against 0.43 ms on one.
+  // A count this much slower after a window of each loses without more windows (beside 4 busy
+  // processes a step on 2 threads took 30 ms against 0.43 ms on one; 2 threads of a dense state
+  // of 1.25e5 particles gain 1.55 x, of 5000 1.3 x).
   const bool clear = timed_[0] > 0 && timed_[1] > 0 &&
                      std::max(seconds_[0] * timed_[1], seconds_[1] * timed_[0]) >
                          kClearRatio * std::min(seconds_[0] * timed_[1], seconds_[1] * timed_[0]);

@@ -37,7 +37,7 @@ class ThreadChoice {
   // the threads need only be faster to come back.
   static constexpr double kMargin = 0.05;
   static constexpr double kEntriesChange = 0.25;
-  static constexpr double kClearRatio = 1.5;  // a count this much slower loses the trial at once
+  static constexpr double kClearRatio = 1.25;  // a count this much slower loses the trial at once
 
   // Off: threads() returns `allowed`, and nothing is timed.
   bool adaptive = true;

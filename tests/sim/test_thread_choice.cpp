@@ -39,8 +39,8 @@ int run_to_next_decision(ThreadChoice& choice, const StepTime& seconds, double e
 }
 
 // Steps of a few ms, as of 1e5 particles: a window is then kWindowSteps timed steps.
-double threads_slower(int threads, int) { return threads > 1 ? 2.0e-3 : 1.5e-3; }
-double threads_faster(int threads, int) { return threads > 1 ? 1.5e-3 : 2.0e-3; }
+double threads_slower(int threads, int) { return threads > 1 ? 2.0e-3 : 1.7e-3; }
+double threads_faster(int threads, int) { return threads > 1 ? 1.7e-3 : 2.0e-3; }
 constexpr int kWindow = ThreadChoice::kSkippedSteps + ThreadChoice::kWindowSteps;
 
 }  // namespace
@@ -56,7 +56,7 @@ TEST(ThreadChoice, SettlesOnOneThreadWhenItsStepsAreFaster) {
   EXPECT_EQ(run_to_next_decision(choice, threads_slower), 2 * ThreadChoice::kWindowsPerCount * kWindow);
   EXPECT_EQ(choice.chosen(), 1);
   EXPECT_NEAR(choice.last_means()[0], 2.0e-3, 1e-15);
-  EXPECT_NEAR(choice.last_means()[1], 1.5e-3, 1e-15);
+  EXPECT_NEAR(choice.last_means()[1], 1.7e-3, 1e-15);
   EXPECT_EQ(run(choice, 1000, threads_slower), 0);
   EXPECT_EQ(choice.steps_on_one(), ThreadChoice::kWindowsPerCount * kWindow + 1000);
 }
@@ -66,9 +66,9 @@ TEST(ThreadChoice, SettlesOnOneThreadWhenItsStepsAreFaster) {
 TEST(ThreadChoice, AWindowLastsItsSecondsAtLeast) {
   ThreadChoice choice;
   run(choice, ThreadChoice::kSettleSteps, threads_faster);
-  auto short_steps = [](int threads, int) { return threads > 1 ? 75e-6 : 100e-6; };
+  auto short_steps = [](int threads, int) { return threads > 1 ? 85e-6 : 100e-6; };
   const int steps = run_to_next_decision(choice, short_steps);
-  const int timed_per_window = static_cast<int>(ThreadChoice::kWindowSeconds / 75e-6 + 0.5) +
+  const int timed_per_window = static_cast<int>(ThreadChoice::kWindowSeconds / 85e-6 + 0.5) +
                                static_cast<int>(ThreadChoice::kWindowSeconds / 100e-6 + 0.5);
   EXPECT_NEAR(steps, ThreadChoice::kWindowsPerCount * (timed_per_window + 2 * ThreadChoice::kSkippedSteps), 6);
   EXPECT_EQ(choice.chosen(), kThreads);
@@ -148,7 +148,7 @@ TEST(ThreadChoice, MeasuringStepsAndEachWindowsFirstStepsAreNotTimed) {
   }
   EXPECT_EQ(untimed, 2 * ThreadChoice::kWindowsPerCount * ThreadChoice::kSkippedSteps);
   EXPECT_EQ(choice.chosen(), kThreads);
-  EXPECT_NEAR(choice.last_means()[0], 1.5e-3, 1e-15);
+  EXPECT_NEAR(choice.last_means()[0], 1.7e-3, 1e-15);
 }
 
 // A count kClearRatio slower after one window of each loses the trial there; when it is far
@@ -162,8 +162,8 @@ TEST(ThreadChoice, AFarSlowerCountLosesAtOnceAndIsTriedRarely) {
   ASSERT_EQ(choice.chosen(), 1);
   const double lost = kWindow * 24.0;  // in steps of one thread
   EXPECT_GE(static_cast<double>(choice.steps_to_trial()), lost / ThreadChoice::kTrialShare - 1);
-  // 1.4 x slower: all the windows
-  auto slower = [](int threads, int) { return threads > 1 ? 1.4 * 1.5e-3 : 1.5e-3; };
+  // 1.2 x slower: all the windows
+  auto slower = [](int threads, int) { return threads > 1 ? 1.2 * 1.5e-3 : 1.5e-3; };
   EXPECT_EQ(run_to_next_decision(choice, slower), static_cast<int>(choice.steps_to_trial()) +
                                                       2 * ThreadChoice::kWindowsPerCount * kWindow);
 }
