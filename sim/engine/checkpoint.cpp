@@ -80,6 +80,7 @@ class CheckpointAccess {
     w.put("particles.home", p.home);
     w.put("system.last_sort_step", s.last_sort_step_);
     w.put("system.sorts", s.sorts_);
+    w.put("system.border_packed", static_cast<std::uint8_t>(s.border_packed_));
     for (const auto& [name, v] : Particles::double_arrays(p)) w.put("particles." + name, *v);
     const NeighborList& l = s.list_;
     w.put("list.skin", l.skin_);
@@ -127,6 +128,9 @@ class CheckpointAccess {
     s.box_.length = r.scalar<double>("system.box_length");
     s.step_ = r.scalar<std::int64_t>("system.step");
     s.kick_pending_ = false;  // the checkpoint holds the full-step velocities
+    // Whether the numbering packs the threads' border (an extra renumbering otherwise comes at
+    // the next rebuild); checkpoints from before it was saved: as their build did, no extra one.
+    s.border_packed_ = !r.has("system.border_packed") || r.scalar<std::uint8_t>("system.border_packed") != 0;
     s.time_ = r.scalar<double>("system.time");
     s.strain_rate_ = r.scalar<double>("system.strain_rate");
     s.particle_volume_ = r.scalar<double>("system.particle_volume");

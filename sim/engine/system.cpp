@@ -220,7 +220,11 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
                              std::optional<double> drag_started, bool one_thread) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
-    if (sort_every_ > 0 && step_ - last_sort_step_ >= sort_every_) sort_particles();
+    // Also as soon as the state is one for threads and the numbering has no packed border yet:
+    // until then the border is spread over twice the lines (167 a array against 75 at N = 5000),
+    // and a run that starts dense would wait sort_every steps for it.
+    const bool pack_border = !border_packed_ && force_loop_threadable(list_, p_.size());
+    if (sort_every_ > 0 && (step_ - last_sort_step_ >= sort_every_ || pack_border)) sort_particles();
     list_.set_one_thread(one_thread);
     list_.build(p_, box_);
     rebuild_due_ = false;

@@ -2,6 +2,7 @@
 // and resumed from its checkpoint ends with exactly the files of an uninterrupted run; damaged
 // checkpoints, checkpoints of another scene and misuse of --resume are refused clearly.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <csignal>
 #include <cstring>
@@ -272,4 +273,28 @@ TEST(CheckpointResume, ASkinOtherThanTheCheckpointsIsRefusedWithBothValues) {
   EXPECT_NE(e.find("skin 0.3, friction"), std::string::npos) << e;
   EXPECT_NE(e.find("start afresh"), std::string::npos) << e;
   EXPECT_EQ(file_text(tmp.path() / "run" / "observables.csv"), csv);  // nothing written
+}
+
+// 2000 particles: from kThreadedParticles the numbering packs the threads' border as soon as the
+// state is dense enough (System::evaluate_forces), once; a resumed run must know it did.
+// One thread: on more the sums (pressure, energies) differ at round-off by design (--repeatable).
+TEST(CheckpointResume, AResumedStateForThreadsEqualsTheUninterruptedRunBitForBit) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const mm::test::TempDir tmp("mm_ckpt_threads");
+  write_text(tmp.path() / "scene.toml", scene_text(0.5, 2000, 5.0, 400));
+  const Scene scene = read_scene((tmp.path() / "scene.toml").string());
+  const fs::path ref = tmp.path() / "ref", run = tmp.path() / "run";
+  run_scene(scene, quiet(ref));
+  const auto ends = phase_ends(ref);
+  ASSERT_EQ(ends.size(), 3u);
+  const std::vector<std::int64_t> stops = {ends[0] + 50, ends[1] + 77};
+  for (std::size_t i = 0; i <= stops.size(); ++i) {
+    RunOptions o = quiet(run);
+    o.resume = i > 0;
+    o.stop_at_step = i < stops.size() ? stops[i] : 0;
+    run_scene(scene, o);
+  }
+  omp_set_num_threads(saved);
+  expect_same_run(ref, run);
 }

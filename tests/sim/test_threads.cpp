@@ -276,3 +276,49 @@ TEST(Threads, ATrialOfTheThreadCountGivesTheSerialTrajectoryBitForBit) {
   EXPECT_EQ(x[0], x[1]);
   EXPECT_EQ(wz[0], wz[1]);
 }
+
+namespace {
+// Of the particles in the upper half of the rows (by entries) that the lower half's rows read,
+// the fraction that sits among the upper half's first 1.25 x their number: ~1 when the
+// numbering packs the border (interface_first), ~their share of the rows when it does not.
+double packed_border_fraction(const NeighborList& list) {
+  const std::size_t cut = first_row_at_share(list.start, 0.5);
+  std::vector<bool> border(list.rows(), false);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < cut; ++i)
+    for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+      if (list.j[k] >= cut && !border[list.j[k]]) {
+        border[list.j[k]] = true;
+        ++count;
+      }
+  const std::size_t front = cut + count + count / 4;
+  std::size_t in_front = 0;
+  for (std::size_t i = cut; i < std::min(front, list.rows()); ++i) in_front += border[i];
+  return count == 0 ? 0.0 : static_cast<double>(in_front) / static_cast<double>(count);
+}
+}  // namespace
+
+// A state dense enough for threads is renumbered with the threads' border packed at its first
+// neighbour rebuild, not sort_every steps later: a run that starts dense has the border in few
+// lines from then on.
+TEST(Threads, ADenseStateGetsItsBorderPackedAtTheFirstRebuild) {
+  System s = packed_system(3000, 29, ContactParams{}, 1000);
+  ASSERT_TRUE(force_loop_threadable(s.neighbor_list(), s.particles().size()));
+  EXPECT_EQ(s.spatial_sorts(), 1);  // the constructor's, before any list: Morton order only
+  const double before = packed_border_fraction(s.neighbor_list());
+  s.set_strain_rate(-1e-3);
+  const std::size_t builds = s.neighbor_list().builds();
+  int steps = 0;
+  while (s.neighbor_list().builds() == builds && steps < 500) {
+    s.step();
+    ++steps;
+  }
+  ASSERT_LT(steps, 500);
+  EXPECT_EQ(s.spatial_sorts(), 2);
+  const double after = packed_border_fraction(s.neighbor_list());
+  EXPECT_GT(after, 0.9);
+  EXPECT_LT(before, 0.6);
+  // and not again until sort_every steps later
+  for (int k = 0; k < 200; ++k) s.step();
+  EXPECT_EQ(s.spatial_sorts(), 2);
+}
