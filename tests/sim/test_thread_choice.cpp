@@ -103,7 +103,7 @@ TEST(ThreadChoice, KeepsThreadsWhileFasterAndSwitchesWhenTheyStopBeing) {
 
 // The mean step decides: a thread that stalls for a time slice every few steps (its CPU shared
 // with another process) is slow, however fast its other steps; a single interruption is not.
-// One thread must be kMargin faster to leave the threads, which need only be faster to return.
+// The other count must be kMargin faster to switch to, and faster in every pair of windows.
 TEST(ThreadChoice, StallsCountAndSmallDifferencesLeaveTheThreads) {
   ThreadChoice shared;
   run(shared, ThreadChoice::kSettleSteps, threads_faster);
@@ -126,10 +126,50 @@ TEST(ThreadChoice, StallsCountAndSmallDifferencesLeaveTheThreads) {
   EXPECT_EQ(choice.chosen(), kThreads);
   run_to_next_decision(choice, threads_slower);
   ASSERT_EQ(choice.chosen(), 1);
-  // threads 1 % faster: enough to come back
-  auto barely = [](int threads, int) { return threads > 1 ? 1.98e-3 : 2.0e-3; };
+  // threads 4 % faster: not enough to come back
+  auto barely = [](int threads, int) { return threads > 1 ? 1.92e-3 : 2.0e-3; };
   run_to_next_decision(choice, barely);
+  EXPECT_EQ(choice.chosen(), 1);
+  // threads 15 % faster on the whole, but slower in the first pair of windows (a loaded machine's
+  // scatter): not enough either
+  int window_step = 0;
+  auto mixed = [&window_step](int threads, int) {
+    ++window_step;
+    if (threads == 1) return 2.0e-3;
+    return window_step < 54 ? 2.1e-3 : 1.4e-3;  // timed steps 17-32 are its first window
+  };
+  run_to_next_decision(choice, mixed);
+  EXPECT_LT(choice.last_means()[0], 0.9 * choice.last_means()[1]);
+  EXPECT_EQ(choice.chosen(), 1);
+  // 15 % faster in every pair: back to the threads
+  auto faster = [](int threads, int) { return threads > 1 ? 1.7e-3 : 2.0e-3; };
+  run_to_next_decision(choice, faster);
   EXPECT_EQ(choice.chosen(), kThreads);
+}
+
+// Settled on the threads, their steps are watched: another process that starts beside the run
+// (here the threads' steps from 1.7 to 10 ms, one thread's at 2 ms) brings a trial within a
+// window, not at the interval's end.
+TEST(ThreadChoice, ALoadThatComesBetweenTrialsIsCaughtWithinAWindow) {
+  ThreadChoice choice;
+  run(choice, ThreadChoice::kSettleSteps, threads_faster);
+  run_to_next_decision(choice, threads_faster);
+  ASSERT_EQ(choice.chosen(), kThreads);
+  ASSERT_EQ(choice.steps_to_trial(), ThreadChoice::kFirstInterval);
+  run(choice, 500, threads_faster);  // watched, and as fast as in the trial: no alarm
+  EXPECT_EQ(choice.trials(), 1);
+  auto loaded = [](int threads, int) { return threads > 1 ? 10e-3 : 2.0e-3; };
+  const int steps = run_to_next_decision(choice, loaded);
+  EXPECT_LT(steps, 3 * kWindow);
+  EXPECT_EQ(choice.chosen(), 1);
+  // a denser state, slower a step for its entries, is not an alarm
+  ThreadChoice dense;
+  run(dense, ThreadChoice::kSettleSteps, threads_faster, 4.0);
+  run_to_next_decision(dense, threads_faster, 4.0);
+  // 2.6 ms is 1.3 x the trial's one thread, but 1.08 x per list entry
+  auto denser = [](int threads, int) { return threads > 1 ? 2.6e-3 : 2.0e-3 * 1.2; };
+  run(dense, 1000, denser, 4.0 * 1.2);
+  EXPECT_EQ(dense.trials(), 1);
 }
 
 // Steps that measure the observables (slower) are not compared, and each window's first steps
@@ -151,35 +191,42 @@ TEST(ThreadChoice, MeasuringStepsAndEachWindowsFirstStepsAreNotTimed) {
   EXPECT_NEAR(choice.last_means()[0], 1.7e-3, 1e-15);
 }
 
-// A count kClearRatio slower after one window of each loses the trial there; when it is far
-// slower (threads beside many busy processes: 22-27 x) the next trial waits long enough that
-// trials cost at most kTrialShare of the time.
+// A count kClearRatio slower a step, and longer than a whole window of the other, loses the
+// trial there; when it is far slower (threads beside many busy processes: 22-27 x) the next trial
+// waits long enough that trials cost at most kTrialShare of the time, even for a new state.
 TEST(ThreadChoice, AFarSlowerCountLosesAtOnceAndIsTriedRarely) {
   ThreadChoice choice;
   auto loaded = [](int threads, int) { return threads > 1 ? 25 * 1.5e-3 : 1.5e-3; };
   run(choice, ThreadChoice::kSettleSteps, loaded);
-  EXPECT_EQ(run_to_next_decision(choice, loaded), 2 * kWindow);
+  // a window on one thread, then one step of the threads' is enough
+  EXPECT_EQ(run_to_next_decision(choice, loaded), kWindow + ThreadChoice::kSkippedSteps + 1);
   ASSERT_EQ(choice.chosen(), 1);
-  const double lost = kWindow * 24.0;  // in steps of one thread
+  const double lost = (ThreadChoice::kSkippedSteps + 1) * 24.0;  // in steps of one thread
   EXPECT_GE(static_cast<double>(choice.steps_to_trial()), lost / ThreadChoice::kTrialShare - 1);
+  // a state twice as dense waits for that too
+  const int waited = run_to_next_decision(choice, loaded, 8.0);
+  EXPECT_GE(waited, lost / ThreadChoice::kTrialShare - 1);
   // 1.2 x slower: all the windows
   auto slower = [](int threads, int) { return threads > 1 ? 1.2 * 1.5e-3 : 1.5e-3; };
-  EXPECT_EQ(run_to_next_decision(choice, slower), static_cast<int>(choice.steps_to_trial()) +
-                                                      2 * ThreadChoice::kWindowsPerCount * kWindow);
+  EXPECT_EQ(run_to_next_decision(choice, slower, 8.0), static_cast<int>(choice.steps_to_trial()) +
+                                                           2 * ThreadChoice::kWindowsPerCount * kWindow);
 }
 
 // A state that densifies by a quarter in list entries per particle, or a renumbering that packs
-// the threads' border, is tried again at once; a state without threads is never timed.
+// the threads' border, is tried again at once (here the last trial's cost asks for ~480 steps
+// before); a state without threads is never timed.
 TEST(ThreadChoice, ANewStateIsTriedAtOnce) {
   ThreadChoice choice;
   run(choice, ThreadChoice::kSettleSteps, threads_slower, 3.2);
   run_to_next_decision(choice, threads_slower, 3.2);
   ASSERT_EQ(choice.chosen(), 1);
-  run(choice, 100, threads_slower, 3.2 * 1.2);  // a fifth denser: no trial
+  run(choice, 1000, threads_slower, 3.2 * 1.2);  // a fifth denser: no trial
   EXPECT_EQ(choice.trials(), 1);
   const int trial = 2 * ThreadChoice::kWindowsPerCount * kWindow;
   EXPECT_EQ(run_to_next_decision(choice, threads_faster, 3.2 * 1.3), trial);
   EXPECT_EQ(choice.chosen(), kThreads);
+  run(choice, 1000, threads_slower, 3.2 * 1.3);
+  EXPECT_EQ(choice.trials(), 2);
   choice.border_packed();
   EXPECT_EQ(run_to_next_decision(choice, threads_slower, 3.2 * 1.3), trial);
   EXPECT_EQ(choice.chosen(), 1);
