@@ -1,6 +1,7 @@
 // OpenMP: the force loop split over threads gives the serial trajectory bit for bit.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <omp.h>
 
 #include "sim/engine/contact_forces.hpp"
@@ -203,32 +204,43 @@ TEST(Threads, TheCutMovesToTheMeasuredSpeedsAtTheNextList) {
   EXPECT_EQ(fixed.share, (std::vector<double>{0.5, 0.5}));
 }
 
-// A cut that moves during a run (as ThreadSplit::balance moves it, from kBalancedParticles)
-// still gives one thread's trajectory bit for bit. The cut is set by hand half way through, so
-// that the test does not depend on the timings.
-TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
+namespace {
+// Drives a fresh packing (count particles, cohesive, sorted every 40 steps, compressed) on one
+// thread and on two, and expects the same positions and spins, bit for bit.
+void expect_the_serial_trajectory_on_two_threads(std::size_t count, std::uint64_t seed,
+                                                 const std::function<void(System&, int threads)>& drive) {
   ContactParams params;
   params.kc_over_k = 5.0;
   const int saved = omp_get_max_threads();
   std::vector<double> x[2], wz[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    System s = packed_system(kBalancedParticles, 17, params, 40);
-    s.set_adaptive_threads(false);  // every step on the threads, the cut at the shares set here
+    System s = packed_system(count, seed, params, 40);
     s.set_strain_rate(-1e-3);
-    for (int step = 0; step < 40; ++step) s.step();
-    s.thread_split().share = {0.62, 0.38};
-    for (int step = 0; step < 40; ++step) s.step();
-    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    if (t == 1) {  // the new cut took effect at a list built after it was set
-      EXPECT_EQ(s.thread_split().rows_at[1], first_row_at_share(s.neighbor_list().start, 0.62));
-    }
+    drive(s, t + 1);
+    EXPECT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
     x[t] = s.particles().x;
     wz[t] = s.particles().wz;
   }
   omp_set_num_threads(saved);
   EXPECT_EQ(x[0], x[1]);
   EXPECT_EQ(wz[0], wz[1]);
+}
+}  // namespace
+
+// A cut that moves during a run (as ThreadSplit::balance moves it, from kBalancedParticles)
+// still gives one thread's trajectory bit for bit. The cut is set by hand half way through, so
+// that the test does not depend on the timings.
+TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
+  expect_the_serial_trajectory_on_two_threads(kBalancedParticles, 17, [](System& s, int threads) {
+    s.set_adaptive_threads(false);  // every step on the threads, the cut at the shares set here
+    for (int step = 0; step < 40; ++step) s.step();
+    s.thread_split().share = {0.62, 0.38};
+    for (int step = 0; step < 40; ++step) s.step();
+    if (threads == 2) {  // the new cut took effect at a list built after it was set
+      EXPECT_EQ(s.thread_split().rows_at[1], first_row_at_share(s.neighbor_list().start, 0.62));
+    }
+  });
 }
 
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
@@ -254,27 +266,15 @@ TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
 // The thread count that changes from step to step (ThreadChoice's trials alternate the threads and
 // one thread in windows; it then settles on either) gives one thread's trajectory bit for bit.
 TEST(Threads, ATrialOfTheThreadCountGivesTheSerialTrajectoryBitForBit) {
-  ContactParams params;
-  params.kc_over_k = 5.0;
-  const int saved = omp_get_max_threads();
-  std::vector<double> x[2], wz[2];
-  for (int t = 0; t < 2; ++t) {
-    omp_set_num_threads(t + 1);
-    System s = packed_system(2500, 23, params, 40);
-    s.set_strain_rate(-1e-3);
-    // the first renumbering that packs the threads' border (step 40) starts a trial
+  expect_the_serial_trajectory_on_two_threads(2500, 23, [](System& s, int threads) {
+    // the first trial comes after ThreadChoice::kSettleSteps, or at the renumbering that packs
+    // the threads' border
     for (int step = 0; step < 400; ++step) s.step(step % 100 == 99);
-    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    if (t == 1) {  // both counts ran, more than a window each
+    if (threads == 2) {  // both counts ran, more than a window each
       EXPECT_GT(s.thread_choice().steps_on_one(), ThreadChoice::kWindowSteps);
       EXPECT_GT(s.thread_choice().steps_on_threads(), ThreadChoice::kWindowSteps);
     }
-    x[t] = s.particles().x;
-    wz[t] = s.particles().wz;
-  }
-  omp_set_num_threads(saved);
-  EXPECT_EQ(x[0], x[1]);
-  EXPECT_EQ(wz[0], wz[1]);
+  });
 }
 
 namespace {
