@@ -267,12 +267,21 @@ TEST(Threads, AFixedCutRepeatsThePressureToTheLastBit) {
 // one thread in windows; it then settles on either) gives one thread's trajectory bit for bit.
 TEST(Threads, ATrialOfTheThreadCountGivesTheSerialTrajectoryBitForBit) {
   expect_the_serial_trajectory_on_two_threads(2500, 23, [](System& s, int threads) {
-    // the first trial comes after ThreadChoice::kSettleSteps, or at the renumbering that packs
-    // the threads' border
-    for (int step = 0; step < 400; ++step) s.step(step % 100 == 99);
-    if (threads == 2) {  // both counts ran, more than a window each
-      EXPECT_GT(s.thread_choice().steps_on_one(), ThreadChoice::kWindowSteps);
-      EXPECT_GT(s.thread_choice().steps_on_threads(), ThreadChoice::kWindowSteps);
+    // The first trial comes after ThreadChoice::kSettleSteps, or at the renumbering that packs
+    // the threads' border, and starts with a window on one thread: the count changes both ways
+    // within these steps whatever the timings (a window lasts 20 ms or 16 timed steps).
+    int to_one = 0, to_threads = 0;
+    bool last_on_one = false;
+    for (int step = 0; step < 400; ++step) {
+      const std::int64_t on_one = s.thread_choice().steps_on_one();
+      s.step(step % 100 == 99);
+      const bool ran_on_one = s.thread_choice().steps_on_one() > on_one;
+      if (step > 0 && ran_on_one != last_on_one) ++(ran_on_one ? to_one : to_threads);
+      last_on_one = ran_on_one;
+    }
+    if (threads == 2) {
+      EXPECT_GE(to_one, 1);
+      EXPECT_GE(to_threads, 1);
     }
   });
 }
