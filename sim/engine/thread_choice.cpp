@@ -10,6 +10,9 @@ int ThreadChoice::threads(int allowed, double entries_per_particle) {
     // A trial needs both counts; one cut short by a dilute state starts again when threads can
     // run (its countdown has run out).
     in_trial_ = false;
+    timed_step_ = false;
+    watch_seconds_ = 0.0;  // a window of the watch spans one state
+    watch_steps_ = 0;
     allowed_ = allowed;
     if (allowed > 1) ++steps_on_threads_;
     return allowed;

@@ -239,6 +239,20 @@ TEST(ThreadChoice, ANewStateIsTriedAtOnce) {
   }
   EXPECT_EQ(serial.trials(), 0);
   EXPECT_EQ(serial.steps_on_threads() + serial.steps_on_one(), 0);
+  // nor are the steps of such a state between watched steps on the threads
+  EXPECT_EQ(choice.chosen(), 1);
+  run_to_next_decision(choice, threads_faster, 3.2 * 1.3);
+  ASSERT_EQ(choice.chosen(), kThreads);
+  run(choice, 5, threads_faster, 3.2 * 1.3);
+  EXPECT_TRUE(choice.timing());
+  for (int k = 0; k < 100; ++k) {
+    EXPECT_EQ(choice.threads(1, 1.0), 1);
+    EXPECT_FALSE(choice.timing());
+    choice.step_done(1.0, true);  // 1 s a step there would raise the watch's alarm
+  }
+  const std::int64_t trials = choice.trials();
+  run(choice, 200, threads_faster, 3.2 * 1.3);
+  EXPECT_EQ(choice.trials(), trials);
 }
 
 // Off (`run --repeatable`), the rule by state decides every step and nothing is timed.
