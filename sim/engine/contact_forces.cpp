@@ -354,7 +354,7 @@ bool force_loop_threadable(const NeighborList& list, std::size_t particles) {
 }
 
 int force_loop_threads(const NeighborList& list, std::size_t particles) {
-  return force_loop_threadable(list, particles) ? std::max(1, omp_get_max_threads()) : 1;
+  return force_loop_threadable(list, particles) ? threads_for_particles(particles) : 1;
 }
 
 ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,

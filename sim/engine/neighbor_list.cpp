@@ -35,7 +35,7 @@ void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::
 template <class Fill>
 void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std::uint32_t>>& thread_rows,
                      std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill) {
-  const int threads = n >= kThreadedParticles && !one_thread ? std::max(1, omp_get_max_threads()) : 1;
+  const int threads = one_thread ? 1 : threads_for_particles(n);
   thread_rows.resize(threads);
 #pragma omp parallel num_threads(threads)
   {
@@ -59,6 +59,10 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
 }
 
 }  // namespace
+
+int threads_for_particles(std::size_t particles) {
+  return particles >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+}
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
 

@@ -19,6 +19,8 @@ namespace mm::sim {
 // of per-thread force arrays cost more than they save (neighbour build, force loop and
 // integrator alike; the force loop has one more threshold, contact_forces.hpp).
 inline constexpr std::size_t kThreadedParticles = 2000;
+// OpenMP's threads for `particles` particles: all of them from kThreadedParticles, else 1.
+int threads_for_particles(std::size_t particles);
 
 // Where rows of a CSR list (`start`: rows + 1 row starts) are cut for a share of its entries:
 // the first row whose entries before it reach `fraction` of all (the row count if none). The

@@ -249,10 +249,9 @@ void System::step(bool measure, std::vector<ContactRecord>* records, ContactPair
   // Threads can run the list builds from kThreadedParticles, and the force loop and the
   // integrator where the state is dense enough too (force_loop_threads); the timing then decides
   // whether they do (thread_choice.hpp).
-  const int openmp = n >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
   const double entries_per_particle =
       list_.rows() == n && n > 0 ? static_cast<double>(list_.start[n]) / static_cast<double>(n) : 0.0;
-  const bool one_thread = thread_choice_.threads(openmp, entries_per_particle) == 1;
+  const bool one_thread = thread_choice_.threads(threads_for_particles(n), entries_per_particle) == 1;
   threaded_ = !one_thread && force_loop_threads(list_, n) > 1;
   const bool timed = thread_choice_.timing();
   const double started = timed ? omp_get_wtime() : 0.0;
