@@ -5,6 +5,16 @@
 
 namespace mm::sim {
 
+namespace {
+// A window (of a trial or of the watch) spans kWindowSeconds at least: long against the OS's time
+// slices (a few ms), so that a thread whose CPU is shared shows its stalls in every window.
+bool window_full(std::int64_t steps, double seconds) {
+  return steps >= ThreadChoice::kWindowSteps && seconds >= ThreadChoice::kWindowSeconds;
+}
+}  // namespace
+
+double ThreadChoice::mean(int c) const { return seconds_[c] / static_cast<double>(timed_[c]); }
+
 int ThreadChoice::threads(int allowed, double entries_per_particle) {
   if (!adaptive || allowed <= 1) {
     // A trial needs both counts; one cut short by a dilute state starts again when threads can
@@ -57,7 +67,7 @@ int ThreadChoice::window_threads() const { return window_ % 2 == 0 ? 1 : allowed
 void ThreadChoice::watch(double seconds) {
   watch_seconds_ += seconds;
   ++watch_steps_;
-  if (watch_steps_ < kWindowSteps || watch_seconds_ < kWindowSeconds) return;
+  if (!window_full(watch_steps_, watch_seconds_)) return;
   const double mean = watch_seconds_ / static_cast<double>(watch_steps_);
   watch_seconds_ = 0.0;
   watch_steps_ = 0;
@@ -84,16 +94,12 @@ void ThreadChoice::step_done(double seconds, bool typical) {
   // window of it, has lost: beside 4 busy processes one step on 2 threads took 30 ms, 16 steps
   // on one thread 13 ms.
   const int other = 1 - c;
-  if (window_timed_ > 0 && timed_[other] > 0) {
-    const double other_mean = seconds_[other] / static_cast<double>(timed_[other]);
-    if (window_seconds_ > kClearRatio * other_mean * std::max<double>(window_timed_, kWindowSteps)) {
-      decide(true);
-      return;
-    }
+  if (window_timed_ > 0 && timed_[other] > 0 &&
+      window_seconds_ > kClearRatio * mean(other) * std::max<double>(window_timed_, kWindowSteps)) {
+    decide(true);
+    return;
   }
-  // A window spans kWindowSeconds at least: long against the OS's time slices (a few ms), so
-  // that a thread whose CPU is shared shows its stalls in every window.
-  if (window_timed_ < kWindowSteps || window_seconds_ < kWindowSeconds) return;
+  if (!window_full(window_timed_, window_seconds_)) return;
   // Each window on the threads against the one-thread window before it.
   const double window_mean = window_seconds_ / static_cast<double>(window_timed_);
   if (c == 1) one_window_mean_ = window_mean;
@@ -105,8 +111,7 @@ void ThreadChoice::step_done(double seconds, bool typical) {
   // A count this much slower after a window of each loses without more windows (2 threads of a
   // dense state of 1.25e5 particles gain 1.55 x, of 5000 1.3 x).
   const bool clear = timed_[0] > 0 && timed_[1] > 0 &&
-                     std::max(seconds_[0] * timed_[1], seconds_[1] * timed_[0]) >
-                         kClearRatio * std::min(seconds_[0] * timed_[1], seconds_[1] * timed_[0]);
+                     std::max(mean(0), mean(1)) > kClearRatio * std::min(mean(0), mean(1));
   if (window_ == 2 * kWindowsPerCount || clear) decide(clear);
 }
 
@@ -116,8 +121,7 @@ void ThreadChoice::decide(bool clear) {
     steps_to_trial_ = interval_;
     return;
   }
-  const double on_threads = seconds_[0] / static_cast<double>(timed_[0]);
-  const double on_one = seconds_[1] / static_cast<double>(timed_[1]);
+  const double on_threads = mean(0), on_one = mean(1);
   // The other count must be kMargin faster on the whole and have won every pair of windows, or
   // have won clearly: under heavy load the windows scatter, and a wrong turn to the threads there
   // costs up to ~40 x a step for the interval, a wrong turn to one thread on an idle machine 1.3-1.7 x.
@@ -142,7 +146,6 @@ void ThreadChoice::decide(bool clear) {
   watch_steps_ = 0;
   watch_skip_ = kSkippedSteps;
   means_ = {on_threads, on_one};
-  decided_ = one ? 1 : allowed_;
   ++trials_;
 }
 

@@ -1,10 +1,11 @@
 #pragma once
 // Whether a step runs on OpenMP's threads or on one, chosen by timing both now and then. Threads
 // run a step's neighbour build from kThreadedParticles, and its force loop and integrator where
-// the state is dense enough too (force_loop_threads): that rule says when threads can pay; whether
-// they do depends on what it cannot see. On these 2-vCPU machines two threads gave 1.3-1.7 x on a dense 5000-particle state
-// when the host placed the vCPUs well, and were 1.3-1.9 x slower than one thread beside one other
-// busy process, 22-27 x slower beside 4-10 (docs/performance.md, nineteenth round). The forces,
+// the state is dense enough too (force_loop_threads): that rule says when threads can pay;
+// whether they do depends on what it cannot see. On these 2-vCPU machines two threads gave
+// 1.3-1.7 x on a dense 5000-particle state when the host placed the vCPUs well, and were
+// 1.3-1.9 x slower than one thread beside one other busy process, 22-27 x slower beside 4-10
+// (docs/performance.md, nineteenth round). The forces,
 // and so the trajectory, are the same bit for bit on any thread count (thread_split.hpp); only
 // the per-thread sums (pressure, energies) differ at round-off, so `run --repeatable` turns the
 // choice off (System::set_adaptive_threads).
@@ -31,8 +32,8 @@ class ThreadChoice {
   static constexpr double kWindowSeconds = 0.02;  // and as many as take this long
   static constexpr int kSkippedSteps = 2;     // of each window, untimed: caches move to the new count
   static constexpr int kWindowsPerCount = 3;  // alternated: a drift of the machine's speed cancels
-  // before the first trial (caches and list warm up); short, since a loaded machine pays for
-  // every step on threads: beside 4 busy processes the first 256 steps on 2 threads cost ~2 s
+  // before the first trial (caches and list warm up); short, since on a loaded machine every
+  // step on threads before it may stall for a time slice (20-40 ms beside 4 busy processes)
   static constexpr std::int64_t kSettleSteps = 32;
   static constexpr std::int64_t kFirstInterval = 2048, kLongestInterval = 32768;  // steps between trials
   static constexpr double kTrialShare = 0.02;
@@ -60,7 +61,7 @@ class ThreadChoice {
   // a step against 157 on one; after it, 143 against 184.
   void border_packed() { retry_ = true; }
   // What the last trial decided: the threads of settled steps (0 before any trial).
-  int chosen() const { return decided_; }
+  int chosen() const { return trials_ == 0 ? 0 : one_ ? 1 : allowed_; }
   std::int64_t trials() const { return trials_; }
   // The mean steps of the last trial, seconds: [0] on the threads, [1] on one thread.
   const std::array<double, 2>& last_means() const { return means_; }
@@ -75,10 +76,10 @@ class ThreadChoice {
   void decide(bool clear);
   void watch(double seconds);
   int window_threads() const;
+  double mean(int c) const;  // the trial's mean timed step: 0 on the threads, 1 on one thread
 
   int allowed_ = 1;   // the threads allowed at the last step
   bool one_ = false;  // settled steps run on one thread (else on `allowed_`)
-  int decided_ = 0;
   bool in_trial_ = false;
   int window_ = 0, step_in_window_ = 0, window_timed_ = 0;
   double window_seconds_ = 0.0;
