@@ -8,29 +8,14 @@
 
 namespace mm::sim {
 
-namespace {
-
-// Spreads the low 21 bits of v to every third bit of a 64-bit word.
-std::uint64_t spread_bits(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
-}  // namespace
-
-std::uint32_t morton_cells(double box_length, double mean_radius) {
+std::uint32_t sort_cells(double box_length, double mean_radius) {
   const double per_side = mean_radius > 0.0 ? box_length / (2.0 * mean_radius) : 2.0;
   std::uint32_t cells = 2;
   while (cells < (1u << 21) && cells < per_side) cells *= 2;
   return cells;
 }
 
-std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells) {
+std::vector<std::uint32_t> cell_row_order(const Particles& p, double box_length, std::uint32_t cells) {
   const std::size_t n = p.size();
   const double scale = cells / box_length;
   const double last = static_cast<double>(cells - 1);
@@ -40,8 +25,7 @@ std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, s
     return static_cast<std::uint64_t>(k >= 0.0 ? (k <= last ? k : last) : 0.0);
   };
   std::vector<std::uint64_t> code(n);
-  for (std::size_t i = 0; i < n; ++i)
-    code[i] = spread_bits(cell(p.x[i])) | spread_bits(cell(p.y[i])) << 1 | spread_bits(cell(p.z[i])) << 2;
+  for (std::size_t i = 0; i < n; ++i) code[i] = (cell(p.z[i]) * cells + cell(p.y[i])) * cells + cell(p.x[i]);
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });

@@ -199,7 +199,7 @@ void System::check_finite() const {
 }
 
 void System::sort_particles() {
-  std::vector<std::uint32_t> order = morton_order(p_, box_.length, morton_cells(box_.length, mean_radius_));
+  std::vector<std::uint32_t> order = cell_row_order(p_, box_.length, sort_cells(box_.length, mean_radius_));
   // Whenever threads could take the state, whatever their number: the numbering, and with it
   // the order of every sum, is then the same for any thread count (thread_split.hpp).
   const bool packed = force_loop_threadable(list_, p_.size());

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
@@ -39,37 +40,60 @@ std::unordered_map<std::int64_t, std::size_t> index_of_ids(const Particles& p) {
 
 }  // namespace
 
-TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
+TEST(SpatialSort, CellRowOrderIsAPermutationSortedByPlaneRowAndCell) {
   InitialState init = packing(3000, 5);
   const double L = init.box_length;
-  const std::uint32_t cells = morton_cells(L, 1.0);
+  const std::uint32_t cells = sort_cells(L, 1.0);
   EXPECT_GE(cells, L / 2.0);
-  const std::vector<std::uint32_t> order = morton_order(init.particles, L, cells);
+  const std::vector<std::uint32_t> order = cell_row_order(init.particles, L, cells);
   std::vector<std::uint32_t> sorted = order;
   std::sort(sorted.begin(), sorted.end());
   std::vector<std::uint32_t> identity(order.size());
   std::iota(identity.begin(), identity.end(), 0u);
   EXPECT_EQ(sorted, identity);
-  // Consecutive particles are close: the mean gap is a few particle sizes, against L/2 at random.
-  double gap = 0.0;
   const Particles& p = init.particles;
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const std::size_t a = order[k - 1], b = order[k];
-    double d2 = 0.0;
-    for (const auto* c : {&p.x, &p.y, &p.z}) {
-      const double d = minimum_image((*c)[a] - (*c)[b], L, 0.5 * L);
-      d2 += d * d;
+  auto cell = [&](double c) { return static_cast<long>(std::floor(c / L * cells)); };
+  auto key = [&](std::size_t i) { return std::array<long, 3>{cell(p.z[i]), cell(p.y[i]), cell(p.x[i])}; };
+  for (std::size_t k = 1; k < order.size(); ++k) ASSERT_LE(key(order[k - 1]), key(order[k])) << k;
+}
+
+// What the order is for: a pair that can touch is at most a few planes of cells apart in memory
+// (not up to N/2, as across the large blocks of a Morton curve), so beyond the last-level cache
+// a neighbour's lines are still in it. Pairs across the periodic boundary in z are the exception.
+TEST(SpatialSort, EveryNeighbourIsWithinAFewPlanesOfCellsInMemory) {
+  InitialState init = packing(12000, 6);
+  const double L = init.box_length;
+  const Particles& p = init.particles;
+  const std::uint32_t cells = sort_cells(L, 1.0);
+  const std::vector<std::uint32_t> order = cell_row_order(p, L, cells);
+  std::vector<std::size_t> position(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) position[order[k]] = k;
+  const double reach = 2.0 * 1.5 + 0.1;  // 2 a_max + skin
+  const double h = L / cells;
+  const std::size_t planes = static_cast<std::size_t>(std::ceil(reach / h)) + 1;
+  std::vector<std::size_t> in_plane(cells, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) ++in_plane[static_cast<std::size_t>(std::floor(p.z[i] / h))];
+  const std::size_t widest = *std::max_element(in_plane.begin(), in_plane.end());
+  std::size_t farthest = 0, pairs = 0;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    for (std::size_t b = a + 1; b < p.size(); ++b) {
+      const double dz = p.z[a] - p.z[b];
+      if (std::abs(dz) > reach) continue;  // too far, or a pair across the boundary in z
+      const double dx = minimum_image(p.x[a] - p.x[b], L, 0.5 * L), dy = minimum_image(p.y[a] - p.y[b], L, 0.5 * L);
+      if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
+      ++pairs;
+      farthest = std::max(farthest, position[a] > position[b] ? position[a] - position[b] : position[b] - position[a]);
     }
-    gap += std::sqrt(d2) / static_cast<double>(order.size() - 1);
-  }
-  EXPECT_LT(gap, 0.15 * L);
+  ASSERT_GT(pairs, p.size());
+  EXPECT_LE(farthest, (planes + 1) * widest);
+  EXPECT_LT(farthest, p.size() / 8);
 }
 
 TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
   InitialState init = packing(500, 9);
   Particles p = init.particles;
   p.set_input_order();
-  const std::vector<std::uint32_t> order = morton_order(p, init.box_length, 8);
+  const std::vector<std::uint32_t> order = cell_row_order(p, init.box_length, 8);
   permute_particles(p, order);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::size_t from = order[i];
@@ -136,9 +160,9 @@ TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
   }
 }
 
-// Two threads' parts of 8 particles (old numbering 0..7, Morton order 7,6,...,0), drawn as the
+// Two threads' parts of 8 particles (old numbering 0..7, spatial order 7,6,...,0), drawn as the
 // next list's row_split will: equal shares of the entries. The particles of the upper part that
-// a lower-part particle lists as neighbour go first in their part, each group in its Morton
+// a lower-part particle lists as neighbour go first in their part, each group in its spatial
 // order; the lower part is not touched by a pair inside it.
 TEST(SpatialSort, InterfaceParticlesGoFirstInTheirThreadsPart) {
   std::vector<std::uint32_t> order = {7, 6, 5, 4, 3, 2, 1, 0};  // order[new] = old

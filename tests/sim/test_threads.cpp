@@ -313,7 +313,7 @@ double packed_border_fraction(const NeighborList& list) {
 TEST(Threads, ADenseStateGetsItsBorderPackedAtTheFirstRebuild) {
   System s = packed_system(3000, 29, ContactParams{}, 1000);
   ASSERT_TRUE(force_loop_threadable(s.neighbor_list(), s.particles().size()));
-  EXPECT_EQ(s.spatial_sorts(), 1);  // the constructor's, before any list: Morton order only
+  EXPECT_EQ(s.spatial_sorts(), 1);  // the constructor's, before any list: the spatial order only
   const double before = packed_border_fraction(s.neighbor_list());
   s.set_strain_rate(-1e-3);
   const std::size_t builds = s.neighbor_list().builds();
