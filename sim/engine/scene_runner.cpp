@@ -228,7 +228,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   }
   const double dt = scene_time_step(scene, radius_min, density);
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
-                scene.integration.sort_every, scene.integration.candidate_skin);
+                scene.integration.sort_every, scene.integration.candidate_skin,
+                scene.integration.sort_order == "morton" ? SortOrder::morton : SortOrder::cell_rows);
   system.set_energy_budget(scene.output.energy_budget);
   system.set_adaptive_threads(!options.repeatable);
   RunCheckpoint checkpoint;

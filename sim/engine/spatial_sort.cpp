@@ -8,14 +8,22 @@
 
 namespace mm::sim {
 
-std::uint32_t sort_cells(double box_length, double mean_radius) {
-  const double per_side = mean_radius > 0.0 ? box_length / (2.0 * mean_radius) : 2.0;
-  std::uint32_t cells = 2;
-  while (cells < (1u << 21) && cells < per_side) cells *= 2;
-  return cells;
+namespace {
+
+// Spreads the low 21 bits of v to every third bit of a 64-bit word.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
 }
 
-std::vector<std::uint32_t> cell_row_order(const Particles& p, double box_length, std::uint32_t cells) {
+// order[new] = old, by each particle's code of its cell (ties keep their previous order).
+template <class Code>
+std::vector<std::uint32_t> order_by_cell(const Particles& p, double box_length, std::uint32_t cells, Code code_of) {
   const std::size_t n = p.size();
   const double scale = cells / box_length;
   const double last = static_cast<double>(cells - 1);
@@ -25,11 +33,36 @@ std::vector<std::uint32_t> cell_row_order(const Particles& p, double box_length,
     return static_cast<std::uint64_t>(k >= 0.0 ? (k <= last ? k : last) : 0.0);
   };
   std::vector<std::uint64_t> code(n);
-  for (std::size_t i = 0; i < n; ++i) code[i] = (cell(p.z[i]) * cells + cell(p.y[i])) * cells + cell(p.x[i]);
+  for (std::size_t i = 0; i < n; ++i) code[i] = code_of(cell(p.x[i]), cell(p.y[i]), cell(p.z[i]));
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
   return order;
+}
+
+}  // namespace
+
+std::uint32_t sort_cells(double box_length, double mean_radius) {
+  const double per_side = mean_radius > 0.0 ? box_length / (2.0 * mean_radius) : 2.0;
+  std::uint32_t cells = 2;
+  while (cells < (1u << 21) && cells < per_side) cells *= 2;
+  return cells;
+}
+
+std::vector<std::uint32_t> cell_row_order(const Particles& p, double box_length, std::uint32_t cells) {
+  const std::uint64_t c = cells;
+  return order_by_cell(p, box_length, cells,
+                       [c](std::uint64_t x, std::uint64_t y, std::uint64_t z) { return (z * c + y) * c + x; });
+}
+
+std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells) {
+  return order_by_cell(p, box_length, cells, [](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
+  });
+}
+
+std::vector<std::uint32_t> spatial_order(const Particles& p, double box_length, std::uint32_t cells, SortOrder order) {
+  return order == SortOrder::morton ? morton_order(p, box_length, cells) : cell_row_order(p, box_length, cells);
 }
 
 void interface_first(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& list_start,

@@ -19,9 +19,20 @@
 
 namespace mm::sim {
 
+// The other order, `[integration] sort_order = "morton"`: for many threads. The threads take
+// contiguous index ranges, which are slabs in z by rows of cells and compact blocks along the
+// curve. From 8 threads the slabs have more border (particles that a lower range reads):
+// 0.26 against 0.17 of the particles at N = 5000 and 8 threads, 0.17 against 0.085 at 1.25e5 and
+// 16, the same at 2 and 4 (tests/benchmarks/sort_order_border.py). Not measured in time: the
+// machines here have 2 cores.
+enum class SortOrder { cell_rows, morton };
+
 // order[new] = old: the particles sorted by the cell of their position in [0, L)^3, on a grid
 // of `cells` per side (up to 2^21): by z cell, then y, then x. Ties keep their previous order.
 std::vector<std::uint32_t> cell_row_order(const Particles& p, double box_length, std::uint32_t cells);
+// The same grid's cells along a Morton (Z-order) curve.
+std::vector<std::uint32_t> morton_order(const Particles& p, double box_length, std::uint32_t cells);
+std::vector<std::uint32_t> spatial_order(const Particles& p, double box_length, std::uint32_t cells, SortOrder order);
 
 // For `parts` threads that take contiguous index ranges of the particles (the force loop's rows,
 // about equal shares): within each range, the particles that a lower range reads as neighbours

@@ -33,8 +33,8 @@ std::pair<std::int64_t, std::int64_t> thread_share(const NeighborList& list, con
 }  // namespace
 
 System::System(Particles particles, double box_length, const ContactParams& params, double dt,
-               double skin, std::int64_t sort_every, double candidate_skin)
-    : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every) {
+               double skin, std::int64_t sort_every, double candidate_skin, SortOrder sort_order)
+    : p_(std::move(particles)), params_(params), dt_(dt), sort_every_(sort_every), sort_order_(sort_order) {
   box_.length = box_length;
   const bool rotation = params_.frictional();
   if (rotation != p_.has_rotation()) {
@@ -199,7 +199,7 @@ void System::check_finite() const {
 }
 
 void System::sort_particles() {
-  std::vector<std::uint32_t> order = cell_row_order(p_, box_.length, sort_cells(box_.length, mean_radius_));
+  std::vector<std::uint32_t> order = spatial_order(p_, box_.length, sort_cells(box_.length, mean_radius_), sort_order_);
   // Whenever threads could take the state, whatever their number: the numbering, and with it
   // the order of every sum, is then the same for any thread count (thread_split.hpp).
   const bool packed = force_loop_threadable(list_, p_.size());

@@ -21,6 +21,7 @@
 #include "sim/engine/contact_forces.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
+#include "sim/engine/spatial_sort.hpp"
 #include "sim/engine/thread_choice.hpp"
 
 namespace mm::sim {
@@ -36,8 +37,10 @@ class System {
   // rebuild at least that many steps after the last renumbering, and before the first build.
   // candidate_skin > skin: a two-level neighbour list (NeighborList::configure), the same
   // trajectory as with one list of this skin, with fewer searches of the cells.
+  // sort_order: how the renumbering orders them (spatial_sort.hpp).
   System(Particles particles, double box_length, const ContactParams& params, double dt,
-         double skin, std::int64_t sort_every = 0, double candidate_skin = 0.0);
+         double skin, std::int64_t sort_every = 0, double candidate_skin = 0.0,
+         SortOrder sort_order = SortOrder::cell_rows);
 
   // Advances one step at the current strain rate; `measure` also gathers the full virial, the
   // per-particle contact counts, (if records is set) the per-contact data and (if pairs is set)
@@ -130,6 +133,7 @@ class System {
   double deformation_work_ = 0.0;
   double dissipated_energy_ = 0.0;
   std::int64_t sort_every_ = 0, last_sort_step_ = 0, sorts_ = 0;
+  SortOrder sort_order_ = SortOrder::cell_rows;
   double mean_radius_ = 0.0;
   bool threaded_ = false;      // OpenMP in the integrator's loops (force_loop_threads)
   bool border_packed_ = false; // the last renumbering packed the threads' border (interface_first)

@@ -47,6 +47,7 @@ struct IntegrationSpec {
   double candidate_skin = kDefaultSkin + kCandidateSkinMargin;
   bool force_dt = false;             // accept a dt above the stability limit
   std::int64_t sort_every = 1000;    // renumber particles in space every this many steps (0: never)
+  std::string sort_order = "rows";   // "rows" (of cells) or "morton" (sim/engine/spatial_sort.hpp)
   std::string dt_location;           // "FILE:LINE" of the dt (or dt_over_tc) key, for messages
 };
 

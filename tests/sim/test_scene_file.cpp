@@ -167,3 +167,16 @@ TEST(SceneFile, CandidateSkinMustBeAboveTheSkin) {
   EXPECT_NE(e.find("must be above skin"), std::string::npos) << e;
   EXPECT_NE(e.find("mm_scene_candidate_below.toml:18:"), std::string::npos) << e;
 }
+
+TEST(SceneFile, SortOrderIsRowsOfCellsUnlessMortonIsAsked) {
+  EXPECT_EQ(read_scene(write_scene("order_default", valid)).integration.sort_order, "rows");
+  std::string morton = valid;
+  morton.replace(morton.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nsort_order = \"morton\"");
+  EXPECT_EQ(read_scene(write_scene("order_morton", morton)).integration.sort_order, "morton");
+  std::string hilbert = valid;
+  hilbert.replace(hilbert.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nsort_order = \"hilbert\"");
+  const std::string e = error_of("order_hilbert", hilbert);
+  EXPECT_NE(e.find("`sort_order` = \"hilbert\""), std::string::npos) << e;
+  EXPECT_NE(e.find("rows, morton"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_order_hilbert.toml:17:"), std::string::npos) << e;
+}

@@ -57,6 +57,31 @@ TEST(SpatialSort, CellRowOrderIsAPermutationSortedByPlaneRowAndCell) {
   for (std::size_t k = 1; k < order.size(); ++k) ASSERT_LE(key(order[k - 1]), key(order[k])) << k;
 }
 
+// The order for many threads (`sort_order = "morton"`): cells along the Z-order curve.
+TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
+  InitialState init = packing(3000, 5);
+  const double L = init.box_length;
+  const std::uint32_t cells = sort_cells(L, 1.0);
+  const std::vector<std::uint32_t> order = morton_order(init.particles, L, cells);
+  std::vector<std::uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::uint32_t> identity(order.size());
+  std::iota(identity.begin(), identity.end(), 0u);
+  EXPECT_EQ(sorted, identity);
+  const Particles& p = init.particles;
+  auto cell = [&](double c) { return static_cast<std::uint64_t>(std::floor(c / L * cells)); };
+  auto code = [&](std::size_t i) {  // interleaved bits: x lowest, z highest, level by level
+    std::uint64_t c = 0;
+    for (int b = 0; b < 21; ++b)
+      c |= ((cell(p.x[i]) >> b & 1) << (3 * b)) | ((cell(p.y[i]) >> b & 1) << (3 * b + 1)) |
+           ((cell(p.z[i]) >> b & 1) << (3 * b + 2));
+    return c;
+  };
+  for (std::size_t k = 1; k < order.size(); ++k) ASSERT_LE(code(order[k - 1]), code(order[k])) << k;
+  EXPECT_EQ(spatial_order(p, L, cells, SortOrder::morton), order);
+  EXPECT_EQ(spatial_order(p, L, cells, SortOrder::cell_rows), cell_row_order(p, L, cells));
+}
+
 // What the order is for: a pair that can touch is at most a few planes of cells apart in memory
 // (not up to N/2, as across the large blocks of a Morton curve), so beyond the last-level cache
 // a neighbour's lines are still in it. Pairs across the periodic boundary in z are the exception.
@@ -105,16 +130,17 @@ TEST(SpatialSort, PermutationMovesEveryArrayTogether) {
   }
 }
 
-// Sorting at every neighbour rebuild against never: the same trajectory up to round-off, with
+// Sorting at every neighbour rebuild (either order) against never: the same trajectory up to round-off, with
 // friction (springs change sign when a pair's row owner changes), plasticity and adhesion.
 TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
   std::vector<Particles> final_state;
   std::vector<std::size_t> contacts;
   std::vector<double> pressure;
   std::vector<std::int64_t> sorts;
-  for (std::int64_t sort_every : {0, 1}) {
+  for (const auto& [sort_every, order] : {std::pair{0, SortOrder::cell_rows}, std::pair{1, SortOrder::cell_rows},
+                                          std::pair{1, SortOrder::morton}}) {
     InitialState init = packing(800, 3);
-    System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, sort_every);
+    System s(std::move(init.particles), init.box_length, sticky_frictional_plastic(), 0.0037, 0.3, sort_every, 0.0, order);
     s.set_strain_rate(-2e-3);
     for (int step = 0; step < 1500; ++step) s.step(step == 1499);
     final_state.push_back(s.particles());
@@ -123,20 +149,22 @@ TEST(SpatialSort, SortingAtEveryRebuildLeavesTheDynamicsUnchanged) {
     sorts.push_back(s.spatial_sorts());
   }
   EXPECT_EQ(sorts[0], 0);
-  EXPECT_GT(sorts[1], 10);  // the rebuilds happened, and each one renumbered
-  EXPECT_EQ(contacts[0], contacts[1]);
-  EXPECT_NEAR(pressure[1] / pressure[0], 1.0, 1e-8);
-  const auto at = index_of_ids(final_state[1]);
-  double worst = 0.0, worst_w = 0.0, w_scale = 0.0;
-  const Particles &a = final_state[0], &b = final_state[1];
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::size_t k = at.at(a.id[i]);
-    worst = std::max({worst, std::abs(a.x[i] - b.x[k]), std::abs(a.y[i] - b.y[k]), std::abs(a.z[i] - b.z[k])});
-    worst_w = std::max(worst_w, std::abs(a.wx[i] - b.wx[k]) + std::abs(a.wy[i] - b.wy[k]) + std::abs(a.wz[i] - b.wz[k]));
-    w_scale = std::max(w_scale, std::abs(a.wx[i]) + std::abs(a.wy[i]) + std::abs(a.wz[i]));
+  for (std::size_t run : {1, 2}) {
+    EXPECT_GT(sorts[run], 10);  // the rebuilds happened, and each one renumbered
+    EXPECT_EQ(contacts[0], contacts[run]);
+    EXPECT_NEAR(pressure[run] / pressure[0], 1.0, 1e-8);
+    const auto at = index_of_ids(final_state[run]);
+    double worst = 0.0, worst_w = 0.0, w_scale = 0.0;
+    const Particles &a = final_state[0], &b = final_state[run];
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::size_t k = at.at(a.id[i]);
+      worst = std::max({worst, std::abs(a.x[i] - b.x[k]), std::abs(a.y[i] - b.y[k]), std::abs(a.z[i] - b.z[k])});
+      worst_w = std::max(worst_w, std::abs(a.wx[i] - b.wx[k]) + std::abs(a.wy[i] - b.wy[k]) + std::abs(a.wz[i] - b.wz[k]));
+      w_scale = std::max(w_scale, std::abs(a.wx[i]) + std::abs(a.wy[i]) + std::abs(a.wz[i]));
+    }
+    EXPECT_LT(worst, 1e-9) << run;
+    EXPECT_LT(worst_w, 1e-6 * w_scale) << run;
   }
-  EXPECT_LT(worst, 1e-9);
-  EXPECT_LT(worst_w, 1e-6 * w_scale);
 }
 
 TEST(SpatialSort, SnapshotsListParticlesInTheInputOrder) {
