@@ -38,6 +38,14 @@ std::unordered_map<std::int64_t, std::size_t> index_of_ids(const Particles& p) {
   return at;
 }
 
+void expect_a_permutation(const std::vector<std::uint32_t>& order) {
+  std::vector<std::uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::uint32_t> identity(order.size());
+  std::iota(identity.begin(), identity.end(), 0u);
+  EXPECT_EQ(sorted, identity);
+}
+
 }  // namespace
 
 TEST(SpatialSort, CellRowOrderIsAPermutationSortedByPlaneRowAndCell) {
@@ -46,11 +54,7 @@ TEST(SpatialSort, CellRowOrderIsAPermutationSortedByPlaneRowAndCell) {
   const std::uint32_t cells = sort_cells(L, 1.0);
   EXPECT_GE(cells, L / 2.0);
   const std::vector<std::uint32_t> order = cell_row_order(init.particles, L, cells);
-  std::vector<std::uint32_t> sorted = order;
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<std::uint32_t> identity(order.size());
-  std::iota(identity.begin(), identity.end(), 0u);
-  EXPECT_EQ(sorted, identity);
+  expect_a_permutation(order);
   const Particles& p = init.particles;
   auto cell = [&](double c) { return static_cast<long>(std::floor(c / L * cells)); };
   auto key = [&](std::size_t i) { return std::array<long, 3>{cell(p.z[i]), cell(p.y[i]), cell(p.x[i])}; };
@@ -63,11 +67,7 @@ TEST(SpatialSort, MortonOrderIsAPermutationSortedAlongTheCurve) {
   const double L = init.box_length;
   const std::uint32_t cells = sort_cells(L, 1.0);
   const std::vector<std::uint32_t> order = morton_order(init.particles, L, cells);
-  std::vector<std::uint32_t> sorted = order;
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<std::uint32_t> identity(order.size());
-  std::iota(identity.begin(), identity.end(), 0u);
-  EXPECT_EQ(sorted, identity);
+  expect_a_permutation(order);
   const Particles& p = init.particles;
   auto cell = [&](double c) { return static_cast<std::uint64_t>(std::floor(c / L * cells)); };
   auto code = [&](std::size_t i) {  // interleaved bits: x lowest, z highest, level by level
