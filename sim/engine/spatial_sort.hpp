@@ -9,7 +9,7 @@
 // cells in memory, N^(2/3) particles (2e4 at N = 1e6, in the last-level cache). Along a Morton
 // curve most neighbours are nearer, but those across the boundary of a large block of the curve
 // are up to N/2 away, and beyond the last-level cache each of them is a line from DRAM per
-// array: at N = 1.25e5 and 1e6 the step cost 9-12 % and 5 % more.
+// array: one thread's step at N = 1.25e5 cost 6-9 % more, and at 1e6 6-11 %.
 
 #include <algorithm>
 #include <cstdint>

@@ -117,7 +117,7 @@ class System {
   std::string describe_particle(std::size_t i) const;
   // Throws when the box is too small for the minimum image to see every contact.
   void check_box_size(double length) const;
-  // Renumbers the particles by rows of cells (spatial_sort.hpp); the contact history follows them.
+  // Renumbers the particles in sort_order_ (spatial_sort.hpp); the contact history follows them.
   void sort_particles();
 
   mutable Particles p_;  // mutable for close_half_kick() only
