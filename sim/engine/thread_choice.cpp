@@ -21,8 +21,7 @@ int ThreadChoice::threads(int allowed, double entries_per_particle) {
     // run (its countdown has run out).
     in_trial_ = false;
     timed_step_ = false;
-    watch_seconds_ = 0.0;  // a window of the watch spans one state
-    watch_steps_ = 0;
+    restart_watch();  // a window of the watch spans one state
     allowed_ = allowed;
     if (allowed > 1) ++steps_on_threads_;
     return allowed;
@@ -64,13 +63,17 @@ void ThreadChoice::start_trial(double entries_per_particle) {
 // One thread first, so that a window on the threads can be cut short against it (step_done).
 int ThreadChoice::window_threads() const { return window_ % 2 == 0 ? 1 : allowed_; }
 
+void ThreadChoice::restart_watch() {
+  watch_seconds_ = 0.0;
+  watch_steps_ = 0;
+}
+
 void ThreadChoice::watch(double seconds) {
   watch_seconds_ += seconds;
   ++watch_steps_;
   if (!window_full(watch_steps_, watch_seconds_)) return;
   const double mean = watch_seconds_ / static_cast<double>(watch_steps_);
-  watch_seconds_ = 0.0;
-  watch_steps_ = 0;
+  restart_watch();
   // per list entry: a packing that densifies costs more a step on any count
   const double scale = entries_at_trial_ > 0.0 && last_entries_ > 0.0 ? last_entries_ / entries_at_trial_ : 1.0;
   if (mean > kClearRatio * means_[1] * scale) watch_alarm_ = true;
@@ -142,8 +145,7 @@ void ThreadChoice::decide(bool clear) {
   cost_gap_ = static_cast<std::int64_t>(lost_steps / kTrialShare);
   steps_to_trial_ = std::max({interval_, cost_gap_, 10 * trial_steps});
   steps_since_trial_ = 0;
-  watch_seconds_ = 0.0;
-  watch_steps_ = 0;
+  restart_watch();
   watch_skip_ = kSkippedSteps;
   means_ = {on_threads, on_one};
   ++trials_;

@@ -75,6 +75,7 @@ class ThreadChoice {
   void start_trial(double entries_per_particle);
   void decide(bool clear);
   void watch(double seconds);
+  void restart_watch();  // an empty window of the watch
   int window_threads() const;
   double mean(int c) const;  // the trial's mean timed step: 0 on the threads, 1 on one thread
 
