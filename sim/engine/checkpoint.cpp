@@ -33,7 +33,7 @@ std::string canonical_text(const Scene& s) {
                    c.gammat_over_gamma, c.gammab_over_gamma, c.gammabr_over_gamma,
                    int(c.adhesive_update), int(c.coulomb_normal), int(c.tangential_arm));
   t += fmt::format("integration {} {} {} {} {} {} {}\n", opt(i.dt), opt(i.dt_over_tc), i.skin, i.candidate_skin,
-                   i.force_dt, i.sort_every, i.sort_order);
+                   i.force_dt, i.sort_every, int(i.sort_order));
   for (const Phase& ph : s.protocol)
     t += fmt::format("phase {} {} {} {} {} {} {}\n", ph.name(), opt(ph.to), opt(ph.duration),
                      opt(ph.strain_rate), opt(ph.until_kinetic_energy_below),

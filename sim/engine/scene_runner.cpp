@@ -228,8 +228,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   }
   const double dt = scene_time_step(scene, radius_min, density);
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
-                scene.integration.sort_every, scene.integration.candidate_skin,
-                scene.integration.sort_order == "morton" ? SortOrder::morton : SortOrder::cell_rows);
+                scene.integration.sort_every, scene.integration.candidate_skin, scene.integration.sort_order);
   system.set_energy_budget(scene.output.energy_budget);
   system.set_adaptive_threads(!options.repeatable);
   RunCheckpoint checkpoint;

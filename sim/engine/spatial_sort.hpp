@@ -16,16 +16,9 @@
 #include <vector>
 
 #include "sim/engine/particles.hpp"
+#include "sim/engine/sort_order.hpp"
 
 namespace mm::sim {
-
-// The other order, `[integration] sort_order = "morton"`: for many threads. The threads take
-// contiguous index ranges, which are slabs in z by rows of cells and compact blocks along the
-// curve. From 8 threads the slabs have more border (particles that a lower range reads):
-// 0.26 against 0.17 of the particles at N = 5000 and 8 threads, 0.17 against 0.085 at 1.25e5 and
-// 16, the same at 2 and 4 (tests/benchmarks/sort_order_border.py). Not measured in time: the
-// machines here have 2 cores.
-enum class SortOrder { cell_rows, morton };
 
 // order[new] = old: the particles sorted by the cell of their position in [0, L)^3, on a grid
 // of `cells` per side (up to 2^21): by z cell, then y, then x. Ties keep their previous order.

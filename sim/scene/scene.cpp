@@ -56,7 +56,8 @@ IntegrationSpec read_integration(const toml::value& v) {
                                          s.candidate_skin, s.skin));
   s.force_dt = t.boolean("force_dt", false);
   s.sort_every = t.integer_in("sort_every", 0, std::numeric_limits<long long>::max(), 1000);
-  s.sort_order = t.choice("sort_order", {"rows", "morton"}, "rows");
+  s.sort_order = t.choice("sort_order", {"rows", "morton"}, "rows") == "morton" ? SortOrder::morton
+                                                                          : SortOrder::cell_rows;
   const toml::source_location at = t.raw().at(s.dt ? "dt" : "dt_over_tc").location();
   s.dt_location = fmt::format("{}:{}", at.file_name(), at.line());
   t.reject_unknown_keys();

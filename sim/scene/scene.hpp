@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
+#include "sim/engine/sort_order.hpp"
 
 namespace mm::sim {
 
@@ -47,7 +48,7 @@ struct IntegrationSpec {
   double candidate_skin = kDefaultSkin + kCandidateSkinMargin;
   bool force_dt = false;             // accept a dt above the stability limit
   std::int64_t sort_every = 1000;    // renumber particles in space every this many steps (0: never)
-  std::string sort_order = "rows";   // "rows" (of cells) or "morton" (sim/engine/spatial_sort.hpp)
+  SortOrder sort_order = SortOrder::cell_rows;  // `sort_order` "rows" or "morton" (sort_order.hpp)
   std::string dt_location;           // "FILE:LINE" of the dt (or dt_over_tc) key, for messages
 };
 

@@ -41,6 +41,13 @@ to = 0.5
 duration = 10.0
 )";
 
+// The valid scene with more [integration] lines after its dt_over_tc.
+std::string with_integration(const std::string& lines) {
+  std::string text = valid;
+  text.replace(text.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\n" + lines);
+  return text;
+}
+
 std::string error_of(const std::string& name, const std::string& text) {
   try {
     read_scene(write_scene(name, text));
@@ -148,20 +155,16 @@ TEST(SceneFile, ReplicateNeedsAFromFileAndAtLeastOneCopy) {
 }
 
 TEST(SceneFile, CandidateSkinMustBeAboveTheSkin) {
-  std::string two = valid;
-  two.replace(two.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.1\ncandidate_skin = 0.4");
+  const std::string two = with_integration("skin = 0.1\ncandidate_skin = 0.4");
   EXPECT_EQ(read_scene(write_scene("two_level", two)).integration.candidate_skin, 0.4);
   const IntegrationSpec defaults = read_scene(write_scene("defaults", valid)).integration;
   EXPECT_EQ(defaults.skin, 0.1);  // two levels by default: skin + 0.4
   EXPECT_EQ(defaults.candidate_skin, 0.5);
-  std::string wide = valid;
-  wide.replace(wide.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.3");
+  const std::string wide = with_integration("skin = 0.3");
   EXPECT_DOUBLE_EQ(read_scene(write_scene("wide", wide)).integration.candidate_skin, 0.7);
-  std::string one = valid;
-  one.replace(one.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\ncandidate_skin = 0");
+  const std::string one = with_integration("candidate_skin = 0");
   EXPECT_EQ(read_scene(write_scene("one_level", one)).integration.candidate_skin, 0.0);
-  std::string below = valid;
-  below.replace(below.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nskin = 0.3\ncandidate_skin = 0.2");
+  const std::string below = with_integration("skin = 0.3\ncandidate_skin = 0.2");
   const std::string e = error_of("candidate_below", below);
   EXPECT_NE(e.find("candidate_skin"), std::string::npos) << e;
   EXPECT_NE(e.find("must be above skin"), std::string::npos) << e;
@@ -169,12 +172,10 @@ TEST(SceneFile, CandidateSkinMustBeAboveTheSkin) {
 }
 
 TEST(SceneFile, SortOrderIsRowsOfCellsUnlessMortonIsAsked) {
-  EXPECT_EQ(read_scene(write_scene("order_default", valid)).integration.sort_order, "rows");
-  std::string morton = valid;
-  morton.replace(morton.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nsort_order = \"morton\"");
-  EXPECT_EQ(read_scene(write_scene("order_morton", morton)).integration.sort_order, "morton");
-  std::string hilbert = valid;
-  hilbert.replace(hilbert.find("dt_over_tc = 0.02"), 17, "dt_over_tc = 0.02\nsort_order = \"hilbert\"");
+  EXPECT_EQ(read_scene(write_scene("order_default", valid)).integration.sort_order, SortOrder::cell_rows);
+  const std::string morton = with_integration("sort_order = \"morton\"");
+  EXPECT_EQ(read_scene(write_scene("order_morton", morton)).integration.sort_order, SortOrder::morton);
+  const std::string hilbert = with_integration("sort_order = \"hilbert\"");
   const std::string e = error_of("order_hilbert", hilbert);
   EXPECT_NE(e.find("`sort_order` = \"hilbert\""), std::string::npos) << e;
   EXPECT_NE(e.find("rows, morton"), std::string::npos) << e;
