@@ -53,6 +53,11 @@ void add_run_command(CLI::App& app) {
     fmt::print("{}: {} steps in {:.1f} s ({:.0f} steps/s), final nu = {:.5f}, {} neighbour builds, {} spatial sorts\n",
                o->scene, s.steps, s.wall_seconds, s.steps / std::max(s.wall_seconds, 1e-9),
                s.final_volume_fraction, s.neighbor_builds, s.spatial_sorts);
+    if (s.phases.size() > 1)
+      for (const PhaseSummary& ph : s.phases)
+        fmt::print("{}: phase {} ({}): {} steps in {:.6g} s ({:.0f} steps/s), {} neighbour builds\n", o->scene,
+                   ph.index, ph.kind, ph.steps, ph.wall_seconds, ph.steps / std::max(ph.wall_seconds, 1e-9),
+                   ph.neighbor_builds);
     if (s.steps_on_threads + s.steps_on_one_thread > 0) {
       fmt::print("{}: {} steps could run on {} threads: {} did, {} ran on one", o->scene,
                  s.steps_on_threads + s.steps_on_one_thread, omp_get_max_threads(), s.steps_on_threads,

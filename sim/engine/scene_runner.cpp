@@ -330,6 +330,9 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     system.set_strain_rate(plan.strain_rate);
     const std::string kind = phase.name();
     double p_star = 0.0;
+    const auto phase_start = Clock::now();
+    const std::int64_t phase_steps_before = steps_done;
+    const std::size_t phase_builds_before = system.neighbor_list().builds();
     for (std::int64_t k = under_way ? at.k : 1; k <= plan.steps; ++k) {
       const std::int64_t global = system.step_count() + 1;
       const bool last = k == plan.steps;
@@ -374,6 +377,9 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         break;
       }
     }
+    summary.phases.push_back({ph, kind, steps_done - phase_steps_before,
+                              std::chrono::duration<double>(Clock::now() - phase_start).count(),
+                              system.neighbor_list().builds() - phase_builds_before});
     if (!interrupted) write_checkpoint_at({ph + 1, 1, 0, 0.0});
   }
   system.set_strain_rate(0.0);

@@ -1,7 +1,9 @@
 #pragma once
 // Runs a scene's protocol and writes DIR/observables.csv, DIR/trajectory.h5 (H5MD) and
 // DIR/checkpoint.mmck (docs/checkpoints.md), or continues such a run from its checkpoint.
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sim/scene/scene.hpp"
 
@@ -17,6 +19,17 @@ struct RunOptions {
   // second run on as many threads repeats the pressure and energy sums to the last bit
   // (System::set_adaptive_threads). The trajectory is the same bit for bit either way.
   bool repeatable = false;
+};
+
+// One protocol phase as this call ran it (a resumed run: from its checkpoint on). The time is
+// from the phase's first step to the end of its last, before the checkpoint at its end; a
+// checkpoint_every inside it, or a stop by a signal, is in it.
+struct PhaseSummary {
+  std::size_t index = 0;  // in the scene's protocol
+  std::string kind;
+  std::int64_t steps = 0;
+  double wall_seconds = 0.0;
+  std::size_t neighbor_builds = 0;
 };
 
 struct RunSummary {
@@ -36,6 +49,9 @@ struct RunSummary {
   std::size_t checkpoints = 0;          // checkpoints written, their total time, the last one's size
   double checkpoint_seconds = 0.0;
   std::size_t checkpoint_bytes = 0;
+  // Per phase: a benchmark can time one phase after an untimed one, so that every size it
+  // compares steps the same stretch of the protocol without the run's cold start.
+  std::vector<PhaseSummary> phases;
 };
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options);

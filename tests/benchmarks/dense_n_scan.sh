@@ -4,11 +4,12 @@
 # law is squeezed to nu = 0.72 once (C ~ 6); each N is then n^3 copies of it (`[particles]
 # replicate = n`): the same dense state per particle at every N, which a direct squeeze of 1e6
 # particles would take hours to make. Each run steps the copies for STEPS steps at the paper's
-# strain rate on one thread pinned to CPU (default 1); the Ns are alternated round by round.
+# strain rate on one thread pinned to CPU (default 1), after WARM_UP untimed steps (default 100:
+# the run's cold start is not timed, scan_scene.sh); the Ns are alternated round by round.
 # Prints per N the median and minimum ns per particle-step (wall time of the steps, checkpoint
 # writes taken out), contacts per particle, neighbour builds and peak RSS per particle.
 # Usage: tests/benchmarks/dense_n_scan.sh [ROUNDS] [STEPS] [COPIES...]
-#        (env BUILD_DIR: default build/; CPU: default 1; STATE_DIR: where the packing is kept;
+#        (env BUILD_DIR: default build/; CPU: default 1; WARM_UP: default 100; STATE_DIR: where the packing is kept;
 #        INTEGRATION: more [integration] lines for the scanned scenes, e.g.
 #        INTEGRATION=$'skin = 0.1\ncandidate_skin = 0.5' for the two-level list)
 set -euo pipefail
@@ -16,7 +17,7 @@ here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
 build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
 rounds="${1:-3}"; steps="${2:-1000}"; shift $(( $# >= 2 ? 2 : $# ))
 copies=("$@"); [ ${#copies[@]} -gt 0 ] || copies=(1 2 3 5 10)
-cpu="${CPU:-1}"
+cpu="${CPU:-1}"; warm_up="${WARM_UP:-100}"
 state="${STATE_DIR:-$root/runs/dense-1k}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 source "$here/scan_scene.sh"
@@ -73,7 +74,7 @@ $contact
 dt = 0.0037
 ${INTEGRATION:-}
 
-$(scan_scene_tail "$steps")
+$(scan_scene_tail "$warm_up" "$steps")
 TOML
 done
 
@@ -87,7 +88,7 @@ done
 /usr/bin/python3 - "$here" "$work" "$rounds" "$steps" "${copies[@]}" <<'PY'
 import csv, re, statistics, sys
 sys.path.insert(0, sys.argv[1])
-from run_log import stepping_seconds
+from run_log import timed_phase_seconds
 work, rounds, steps, copies = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5:]
 print(f"{'N':>9} {'median ns':>10} {'min ns':>7}  per round{'':14} {'C':>5} {'builds':>6} {'RSS B/particle':>14}")
 base = None
@@ -95,7 +96,7 @@ for n in copies:
     ns, rss = [], []
     for r in range(1, rounds + 1):
         log = open(f"{work}/log_{n}_{r}").read()
-        wall, stepped = stepping_seconds(log)
+        wall, stepped = timed_phase_seconds(log)
         builds = re.search(r"(\d+) neighbour builds", log).group(1)
         rss.append(int(open(f"{work}/rss_{n}_{r}").read().split()[-1]) * 1024)
         ns.append(wall)

@@ -6,20 +6,27 @@
 # n^3 copies of it, made by each program itself (LAMMPS `replicate`, micromacro `[particles]
 # replicate`), velocities and spins zero, no contact history: the same start in both. Both step
 # it at the paper's strain rate with the benchmark's law, one pinned thread or process, the
-# programs and the Ns alternated round by round. Steps per N: max(MIN_STEPS, 3e7 / N), the same
-# for both programs. Times: LAMMPS's loop time, micromacro's stepping time (both without set-up).
+# programs and the Ns alternated round by round. Every N steps the same stretch of the protocol:
+# WARM_UP untimed steps, then STEPS timed ones (LAMMPS: two `run`s; micromacro: two phases). The
+# copies of the unit move as the unit does, so each N rebuilds its list as often, and no N is
+# timed in a colder start than another. (Until the twenty-second round the scan ran
+# max(300, 3e7 / N) steps from step 0: 30 000 at 1e3 against 300 at 1e6, and the restart's
+# relaxation, which rebuilds the list every 18 steps in steps 0-300 and every 490 in 3000-30 000,
+# fell on the large N only: docs/performance.md, twenty-second round.)
+# Times: LAMMPS's loop time of its second run, micromacro's time of its second phase.
 # Prints per N the median ns per particle-step of each, their ratio, the end pressures (the same
 # physics: they should agree to a few per cent) and peak RSS per particle.
 # With TWO_CORES=1 each round also runs LAMMPS on 2 MPI ranks and micromacro on 2 threads
 # (unpinned), and prints what each program gains from the second core at every N.
 # Usage: tests/benchmarks/lammps_n_scan.sh [ROUNDS] [COPIES...]   (default 3; 1 2 3 5 10)
-#        env BUILD_DIR (default build/), CPU (default the last), MIN_STEPS (default 300), TWO_CORES
+#        env BUILD_DIR (default build/), CPU (default the last), WARM_UP (default 100),
+#        STEPS (default 300), TWO_CORES
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"; root="$(cd "$here/../.." && pwd)"
 build="$(cd "${BUILD_DIR:-$root/build}" && pwd)"
 rounds="${1:-3}"; shift $(( $# >= 1 ? 1 : 0 ))
 copies=("$@"); [ ${#copies[@]} -gt 0 ] || copies=(1 2 3 5 10)
-cpu="${CPU:-$(($(nproc) - 1))}"; min_steps="${MIN_STEPS:-300}"
+cpu="${CPU:-$(($(nproc) - 1))}"; warm_up="${WARM_UP:-100}"; steps="${STEPS:-300}"
 shared="$root/../shared/peers/lammps"
 for f in make_init.in bench_granhooke.in; do
   [ -f "$shared/$f" ] || { echo "lammps_n_scan.sh: needs $shared/$f (../shared beside the repository)" >&2; exit 1; }
@@ -42,14 +49,12 @@ write_data dense.data nocoeff
 LMP
 lmp -in make_dense.in -log make_dense.log > /dev/null
 
-steps_for() { /usr/bin/python3 -c "print(max($min_steps, round(3e7 / ($1 ** 3 * 1000))))"; }
-
 # The benchmark's law, taken from its scene so that the two cannot drift apart.
 contact="$(awk '/^\[contact\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF' "$root/data/scenes/lammps-bench.toml")"
 integration="$(awk '/^\[integration\]/ {on = 1; print; next} /^\[/ {on = 0} on && NF && !/^#/' "$root/data/scenes/lammps-bench.toml")"
 grep -q "^kt_over_k" <<< "$contact"
+lammps_warm_up="$( [ "$warm_up" -gt 0 ] && echo "run             $warm_up" || true)"
 for n in "${copies[@]}"; do
-  steps="$(steps_for "$n")"
   cat > "mm_$n.toml" <<TOML
 [particles]
 from = "$work/dense.data"
@@ -60,7 +65,7 @@ $contact
 
 $integration
 
-$(scan_scene_tail "$steps" "energy_budget = false")
+$(scan_scene_tail "$warm_up" "$steps" "energy_budget = false")
 TOML
   # bench_granhooke.in's settings and law, from the unit state replicated
   cat > "lmp_$n.in" <<LMP
@@ -85,6 +90,7 @@ timestep        0.0037
 thermo          $steps
 thermo_style    custom step atoms ke press vol
 fix             comp all deform 1 x trate -3.8e-5 y trate -3.8e-5 z trate -3.8e-5 remap x
+$lammps_warm_up
 run             $steps
 LMP
 done
@@ -104,20 +110,20 @@ done
 /usr/bin/python3 - "$here" "$work" "$rounds" "${copies[@]}" <<'PY'
 import csv, os, re, statistics, sys
 sys.path.insert(0, sys.argv[1])
-from run_log import stepping_seconds
+from run_log import timed_phase_seconds
 work, rounds, copies = sys.argv[2], int(sys.argv[3]), sys.argv[4:]
 def lammps(path):
     text = open(path).read()
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", text)
+    m = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", text)[-1]
     rows = [l.split() for l in text.splitlines()]
     def numbers(f):
         try: return [float(x) for x in f]
         except ValueError: return None
     table = [numbers(f) for f in rows if len(f) == 5 and f[0].isdigit()]
     press = [t[3] for t in table if t and t[0] > 0]  # thermo: step atoms ke press vol
-    return float(m.group(1)), int(m.group(2)), int(m.group(3)), press[-1]
-def ours(path):  # without the final checkpoint write: LAMMPS's loop time writes nothing
-    return stepping_seconds(open(path).read())
+    return float(m[0]), int(m[1]), int(m[2]), press[-1]  # of the last run: the timed one
+def ours(path):  # the timed phase, without the checkpoint at its end: LAMMPS's loop time writes nothing
+    return timed_phase_seconds(open(path).read())
 print(f"{'N':>8} {'steps':>6} {'LAMMPS ns':>10} {'ours ns':>8} {'ratio':>6}  per round{'':10} "
       f"{'p LAMMPS':>10} {'p ours':>10} {'RSS B/particle L / ours':>24}")
 base_l = base_m = None

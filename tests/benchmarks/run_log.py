@@ -19,3 +19,18 @@ def stepping_seconds(log):
     if ck:
         seconds -= (int(ck.group(1)) - 1) * float(ck.group(2)) / 1e3
     return seconds, steps
+
+
+def timed_phase_seconds(log):
+    """The wall time and steps of the run's last protocol phase, when the run printed its phases.
+
+    A run of more than one phase prints one line per phase (`phase K (kind): S steps in T s`),
+    each timed from its first step to the end of its last, without the checkpoint at its end.
+    The N scans put an untimed warm-up phase first, so that every N is timed over the same steps
+    of the protocol and without the run's cold start. A run of one phase: stepping_seconds.
+    """
+    phases = re.findall(r": phase \d+ \([^)]*\): (\d+) steps in ([\d.eE+-]+) s", log)
+    if not phases:
+        return stepping_seconds(log)
+    steps, seconds = phases[-1]
+    return float(seconds), int(steps)

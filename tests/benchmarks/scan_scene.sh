@@ -1,18 +1,31 @@
-# Sourced by the N scans (dense_n_scan.sh, lammps_n_scan.sh): the end of a scanned scene, STEPS
-# steps of compression at the paper's strain rate that write only what the timing reads.
-# Usage: scan_scene_tail STEPS [MORE_OUTPUT_LINES]
+# Sourced by the N scans (dense_n_scan.sh, lammps_n_scan.sh): the end of a scanned scene, steps
+# of compression at the paper's strain rate that write only what the timing reads. With WARM_UP
+# > 0 a first phase of that many steps, untimed (run_log.timed_phase_seconds times the last):
+# every N is then timed over the same steps of the protocol, after the same start. A restart
+# without contact history relaxes for thousands of steps: on the 1000-particle unit of
+# lammps_n_scan.sh steps 0-300 rebuild the list every 18 steps, steps 3000-30000 every 490.
+# Usage: scan_scene_tail WARM_UP STEPS [MORE_OUTPUT_LINES]
 scan_scene_tail() {
-  cat <<TOML
+  if [ "$1" -gt 0 ]; then
+    cat <<TOML
 [[protocol]]
 kind = "compress"
 box_strain_rate = -3.8e-5
 steps = $1
 
+TOML
+  fi
+  cat <<TOML
+[[protocol]]
+kind = "compress"
+box_strain_rate = -3.8e-5
+steps = $2
+
 [output]
-observables_every = $1
+observables_every = $(($1 + $2))
 snapshots_every = 0
 contacts = false
 checkpoint_every = 0
-${2:-}
+${3:-}
 TOML
 }

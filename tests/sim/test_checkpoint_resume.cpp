@@ -52,6 +52,27 @@ std::string error_of(const Scene& scene, const RunOptions& options) {
 
 }  // namespace
 
+// The per-phase summary (what a benchmark times one phase by): the phases this call ran, in
+// order from `first_phase`, their steps adding up to the call's, each timed, and their builds
+// within the call's (which also counts the builds before the first step).
+void expect_phases_add_up(const Scene& scene, const RunSummary& s, std::size_t first_phase) {
+  ASSERT_FALSE(s.phases.empty());
+  std::int64_t steps = 0;
+  std::size_t builds = 0;
+  for (std::size_t k = 0; k < s.phases.size(); ++k) {
+    EXPECT_EQ(s.phases[k].index, first_phase + k);
+    ASSERT_LT(s.phases[k].index, scene.protocol.size());
+    EXPECT_EQ(s.phases[k].kind, scene.protocol[s.phases[k].index].name());
+    EXPECT_GT(s.phases[k].steps, 0);
+    EXPECT_GT(s.phases[k].wall_seconds, 0.0);
+    EXPECT_LE(s.phases[k].wall_seconds, s.wall_seconds);
+    steps += s.phases[k].steps;
+    builds += s.phases[k].neighbor_builds;
+  }
+  EXPECT_EQ(steps, s.steps);
+  EXPECT_LE(builds, s.neighbor_builds);
+}
+
 // (a) and (d): stops at awkward moments (mid-phase between outputs, on an output + snapshot +
 // checkpoint step, at the last step of a phase, in the last phase), each resumed; a stale
 // checkpoint.tmp is in the way once. Frictional and frictionless, plastic and adhesive.
@@ -69,6 +90,8 @@ TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
     EXPECT_FALSE(whole.interrupted);
     const auto ends = phase_ends(ref);
     ASSERT_EQ(ends.size(), 3u);
+    expect_phases_add_up(scene, whole, 0);
+    ASSERT_EQ(whole.phases.size(), 3u);
     const std::vector<std::int64_t> stops = {2345, 3000, ends[0], ends[1] + 77};
     std::int64_t resumed_from = -1;
     for (std::size_t i = 0; i <= stops.size(); ++i) {
@@ -82,6 +105,9 @@ TEST(CheckpointResume, StoppedAndResumedRunEqualsTheUninterruptedOneBitForBit) {
       if (i == 2) {
         EXPECT_FALSE(fs::exists(run / "checkpoint.tmp"));  // replaced by a real write
       }
+      // a resumed call's first phase is the one its checkpoint stopped in
+      const std::size_t first_phase = i == 0 ? 0 : stops[i - 1] < ends[0] ? 0 : stops[i - 1] < ends[1] ? 1 : 2;
+      expect_phases_add_up(scene, s, first_phase);
       if (i < stops.size()) resumed_from = stops[i];
     }
     expect_same_run(ref, run);
