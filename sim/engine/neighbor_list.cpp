@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <omp.h>
+#include <utility>
 
 #include "sim/engine/cell_scan.hpp"
 #include "sim/engine/huge_pages.hpp"
@@ -354,46 +355,58 @@ void NeighborList::renumber(const std::vector<std::uint32_t>& order) {
   mark_changed();
   std::vector<std::uint32_t> new_of_old(n);
   for (std::size_t i = 0; i < n; ++i) new_of_old[order[i]] = static_cast<std::uint32_t>(i);
-  // Entries with history (a contact of the last force evaluation), as (row, column, old entry).
-  // The spring of a row is the elongation of the row's particle against the column's: when the
-  // renumbering swaps the two, the spring changes sign.
-  struct Entry { std::uint32_t row, col, k; bool flipped; };
-  std::vector<Entry> kept;
+  // The entries with history (a contact of the last force evaluation) go, in the new numbering,
+  // into the previous list's arrays: build() overwrites those next anyway, and they have the
+  // room, so the renumbering allocates nothing of the list's size. (It used to build new arrays
+  // and sort an array of all entries: at 1e6 particles that, and the reallocations it caused at
+  // the next builds, raised the peak RSS by ~140 MB, docs/performance.md, twenty-second round.)
+  // A counting sort by the new row, then each row (a few entries) by column.
+  const auto has_history = [&](std::uint32_t k) {
+    return delta_max[k] != 0.0 || (with_spring_ && (xi_x[k] != 0.0 || xi_y[k] != 0.0 || xi_z[k] != 0.0 || sliding[k]));
+  };
+  old_start_.assign(n + 1, 0);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::uint32_t k = start[a]; k < start[a + 1]; ++k)
+      if (has_history(k)) ++old_start_[std::min(new_of_old[a], new_of_old[j[k]]) + 1];
+  for (std::size_t a = 0; a < n; ++a) old_start_[a + 1] += old_start_[a];
+  const std::size_t m = old_start_[n];
+  // per new entry: the old entry, and whether the pair's order flipped (the spring of a row is
+  // the elongation of the row's particle against the column's: it changes sign)
+  std::vector<std::uint32_t> from(m), fill(old_start_.begin(), old_start_.end() - 1);
+  std::vector<std::uint8_t> flipped(m);
+  old_j_.resize(m);
   for (std::size_t a = 0; a < n; ++a)
     for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) {
-      const bool history = delta_max[k] != 0.0 ||
-                           (with_spring_ && (xi_x[k] != 0.0 || xi_y[k] != 0.0 || xi_z[k] != 0.0 || sliding[k]));
-      if (!history) continue;
+      if (!has_history(k)) continue;
       const std::uint32_t u = new_of_old[a], v = new_of_old[j[k]];
-      kept.push_back({std::min(u, v), std::max(u, v), k, u > v});
+      const std::uint32_t e = fill[std::min(u, v)]++;
+      old_j_[e] = std::max(u, v);
+      from[e] = k;
+      flipped[e] = u > v;
     }
-  std::sort(kept.begin(), kept.end(),
-            [](const Entry& e, const Entry& f) { return e.row != f.row ? e.row < f.row : e.col < f.col; });
-  const std::size_t m = kept.size();
-  std::vector<std::uint32_t> new_start(n + 1, 0), new_j(m);
-  std::vector<double> dm(m), xx(with_spring_ ? m : 0), xy(xx.size()), xz(xx.size());
-  std::vector<std::uint8_t> sl(xx.size());
-  for (std::size_t e = 0; e < m; ++e) {
-    const Entry& en = kept[e];
-    ++new_start[en.row + 1];
-    new_j[e] = en.col;
-    dm[e] = delta_max[en.k];
-    if (with_spring_) {
-      const double sign = en.flipped ? -1.0 : 1.0;
-      xx[e] = sign * xi_x[en.k];
-      xy[e] = sign * xi_y[en.k];
-      xz[e] = sign * xi_z[en.k];
-      sl[e] = sliding[en.k];
-    }
+  for (std::size_t r = 0; r < n; ++r)  // insertion sort of each row by column
+    for (std::uint32_t e = old_start_[r] + 1; e < old_start_[r + 1]; ++e)
+      for (std::uint32_t f = e; f > old_start_[r] && old_j_[f - 1] > old_j_[f]; --f) {
+        std::swap(old_j_[f - 1], old_j_[f]);
+        std::swap(from[f - 1], from[f]);
+        std::swap(flipped[f - 1], flipped[f]);
+      }
+  old_delta_max_.resize(m);
+  for (std::size_t e = 0; e < m; ++e) old_delta_max_[e] = delta_max[from[e]];
+  const std::size_t springs = with_spring_ ? m : 0;
+  for (auto [to, of] : {std::pair{&old_xi_x_, &xi_x}, {&old_xi_y_, &xi_y}, {&old_xi_z_, &xi_z}}) {
+    to->resize(springs);
+    for (std::size_t e = 0; e < springs; ++e) (*to)[e] = (flipped[e] ? -1.0 : 1.0) * (*of)[from[e]];
   }
-  for (std::size_t a = 0; a < n; ++a) new_start[a + 1] += new_start[a];
-  start.swap(new_start);
-  j.swap(new_j);
-  delta_max.swap(dm);
-  xi_x.swap(xx);
-  xi_y.swap(xy);
-  xi_z.swap(xz);
-  sliding.swap(sl);
+  old_sliding_.resize(springs);
+  for (std::size_t e = 0; e < springs; ++e) old_sliding_[e] = sliding[from[e]];
+  start.swap(old_start_);
+  j.swap(old_j_);
+  delta_max.swap(old_delta_max_);
+  xi_x.swap(old_xi_x_);
+  xi_y.swap(old_xi_y_);
+  xi_z.swap(old_xi_z_);
+  sliding.swap(old_sliding_);
 }
 
 }  // namespace mm::sim

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <unordered_map>
 
 #include "sim/engine/initial_packing.hpp"
+#include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/spatial_sort.hpp"
 #include "sim/engine/system.hpp"
 #include "sim/io/snapshot_export.hpp"
@@ -207,4 +209,62 @@ TEST(SpatialSort, InterfaceParticlesGoFirstInTheirThreadsPart) {
   interface_first(same, start, j, 1);
   interface_first(same, {0, 0}, {}, 2);
   EXPECT_EQ(same, (std::vector<std::uint32_t>{7, 6, 5, 4, 3, 2, 1, 0}));
+}
+
+// NeighborList::renumber on a list made by hand: each entry with history reaches its pair's row
+// and column in the new numbering (rows sorted by column), its spring turned where the pair's
+// order flips, its plastic overlap and Coulomb state kept; entries without history are dropped.
+// Twice in a row, so that the second works in the arrays the first left behind.
+TEST(SpatialSort, RenumberingHandsEachContactsHistoryToItsPairInTheNewNumbering) {
+  constexpr std::uint32_t n = 6;
+  NeighborList list;
+  list.configure(0.1, true);
+  // old rows: 0: {1, 4, 5}, 1: {2}, 2: {3, 5}, 3: {}, 4: {5}, 5: {}
+  list.start = {0, 3, 4, 6, 6, 7, 7};
+  list.j = {1, 4, 5, 2, 3, 5, 5};
+  const std::size_t e = list.j.size();
+  list.delta_max.assign(e, 0.0);
+  list.xi_x.assign(e, 0.0);
+  list.xi_y.assign(e, 0.0);
+  list.xi_z.assign(e, 0.0);
+  list.sliding.assign(e, 0);
+  // history on (0,4), (0,5), (1,2), (2,5), (4,5); (0,1) and (2,3) carry none
+  for (std::uint32_t k : {1u, 2u, 3u, 5u, 6u}) {
+    list.delta_max[k] = 0.01 * (k + 1);
+    list.xi_x[k] = 1.0 + k;
+    list.xi_y[k] = 10.0 + k;
+    list.xi_z[k] = 100.0 + k;
+    list.sliding[k] = k % 2;
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> entry_of;  // old pair -> old entry
+  for (std::uint32_t a = 0; a < n; ++a)
+    for (std::uint32_t k = list.start[a]; k < list.start[a + 1]; ++k) entry_of[{a, list.j[k]}] = k;
+  const NeighborList before = list;
+  const std::vector<std::vector<std::uint32_t>> orders = {{5, 3, 1, 0, 4, 2}, {2, 0, 5, 4, 1, 3}};
+  std::vector<std::uint32_t> old_of(n);  // the original index of each current particle
+  std::iota(old_of.begin(), old_of.end(), 0u);
+  for (const auto& order : orders) {  // order[new] = old
+    list.renumber(order);
+    std::vector<std::uint32_t> next(n);
+    for (std::uint32_t i = 0; i < n; ++i) next[i] = old_of[order[i]];
+    old_of = next;
+    ASSERT_EQ(list.start.size(), n + 1u);
+    ASSERT_EQ(list.start[n], 5u);  // the five entries with history
+    for (const auto* v : {&list.delta_max, &list.xi_x, &list.xi_y, &list.xi_z}) EXPECT_EQ(v->size(), 5u);
+    EXPECT_EQ(list.sliding.size(), 5u);
+    for (std::uint32_t a = 0; a < n; ++a)
+      for (std::uint32_t k = list.start[a]; k < list.start[a + 1]; ++k) {
+        const std::uint32_t b = list.j[k];
+        EXPECT_GT(b, a);
+        if (k > list.start[a]) EXPECT_LT(list.j[k - 1], b);
+        const std::uint32_t u = old_of[a], v = old_of[b];
+        const std::uint32_t o = entry_of.at({std::min(u, v), std::max(u, v)});
+        const double sign = u < v ? 1.0 : -1.0;  // the row's particle was the old row's
+        EXPECT_EQ(list.delta_max[k], before.delta_max[o]);
+        EXPECT_EQ(list.xi_x[k], sign * before.xi_x[o]);
+        EXPECT_EQ(list.xi_y[k], sign * before.xi_y[o]);
+        EXPECT_EQ(list.xi_z[k], sign * before.xi_z[o]);
+        EXPECT_EQ(list.sliding[k], before.sliding[o]);
+      }
+  }
 }
