@@ -88,7 +88,7 @@ done
 /usr/bin/python3 - "$here" "$work" "$rounds" "$steps" "${copies[@]}" <<'PY'
 import csv, re, statistics, sys
 sys.path.insert(0, sys.argv[1])
-from run_log import timed_phase_seconds
+from run_log import timed_phase_builds, timed_phase_seconds
 work, rounds, steps, copies = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5:]
 print(f"{'N':>9} {'median ns':>10} {'min ns':>7}  per round{'':14} {'C':>5} {'builds':>6} {'RSS B/particle':>14}")
 base = None
@@ -97,7 +97,7 @@ for n in copies:
     for r in range(1, rounds + 1):
         log = open(f"{work}/log_{n}_{r}").read()
         wall, stepped = timed_phase_seconds(log)
-        builds = re.search(r"(\d+) neighbour builds", log).group(1)
+        builds = timed_phase_builds(log)  # in the timed steps
         rss.append(int(open(f"{work}/rss_{n}_{r}").read().split()[-1]) * 1024)
         ns.append(wall)
     rows = list(csv.DictReader(open(f"{work}/o_{n}/observables.csv")))

@@ -34,3 +34,11 @@ def timed_phase_seconds(log):
         return stepping_seconds(log)
     steps, seconds = phases[-1]
     return float(seconds), int(steps)
+
+
+def timed_phase_builds(log):
+    """The neighbour builds of the phase timed_phase_seconds times (of the whole run for one phase)."""
+    phases = re.findall(r": phase \d+ \([^)]*\): .* (\d+) neighbour builds", log)
+    if phases:
+        return int(phases[-1])
+    return int(re.search(r"(\d+) neighbour builds", log).group(1))
