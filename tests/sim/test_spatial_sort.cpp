@@ -256,7 +256,9 @@ TEST(SpatialSort, RenumberingHandsEachContactsHistoryToItsPairInTheNewNumbering)
       for (std::uint32_t k = list.start[a]; k < list.start[a + 1]; ++k) {
         const std::uint32_t b = list.j[k];
         EXPECT_GT(b, a);
-        if (k > list.start[a]) EXPECT_LT(list.j[k - 1], b);
+        if (k > list.start[a]) {
+          EXPECT_LT(list.j[k - 1], b);
+        }
         const std::uint32_t u = old_of[a], v = old_of[b];
         const std::uint32_t o = entry_of.at({std::min(u, v), std::max(u, v)});
         const double sign = u < v ? 1.0 : -1.0;  // the row's particle was the old row's
