@@ -348,9 +348,7 @@ void EntryRows::update(const NeighborList& list) {
 }
 
 bool force_loop_threadable(const NeighborList& list, std::size_t particles) {
-  if (particles < kThreadedParticles || list.rows() != particles) return false;
-  const double entries = list.start[particles];
-  return entries >= kThreadedEntriesPerParticle * static_cast<double>(particles);
+  return particles >= kThreadedParticles && list.rows() == particles;
 }
 
 int force_loop_threads(const NeighborList& list, std::size_t particles) {

@@ -50,19 +50,20 @@ struct ForceSums {
   double viscous_virial = 0.0;
 };
 
-// The force loop (and the integrator) stay serial below kThreadedParticles (neighbor_list.hpp),
-// and with fewer list entries per particle than this: in dilute states the work per step is too
-// small for what threads cost each step (start-up, barriers, and every particle's state crossing
-// between the cores: ~250 ns a cache line on the 2-core machines here). Measured there on the
-// benchmark scene (docs/performance.md): its dilute squeeze (1.5 entries per particle) ran 1.2 x
-// slower on 2 threads, its dense state (4.6) 1.2-1.8 x faster.
-inline constexpr double kThreadedEntriesPerParticle = 3.0;
+// The force loop (and the integrator) stay serial below kThreadedParticles (neighbor_list.hpp).
+// Until the twenty-second round also below 3 list entries per particle: in the dilute states
+// threads did not pay on these 2-vCPU machines. Since ThreadChoice (thread_choice.hpp) times
+// threads against one thread in every state, that rule only kept them from the states where
+// they do pay: on the benchmark scene's dilute squeeze (24 000 steps, ~1-2 entries per particle,
+// a rebuild every 13 steps) two threads took 1.44-1.50 s against 1.71-1.76 s with the rule, when
+// the host placed the vCPUs well; where it did not, the timing keeps such steps on one thread
+// (docs/performance.md, twenty-second round).
 
 // How many threads the force loop (and with it the integrator) can use for this list: all of
-// OpenMP's, or 1 below the thresholds above. Depends on the state only; whether they then do is
+// OpenMP's, or 1 below the threshold above. Depends on the state only; whether they then do is
 // System's ThreadChoice (thread_choice.hpp), unless `run --repeatable`.
 int force_loop_threads(const NeighborList& list, std::size_t particles);
-// Whether the state is one for threads (the thresholds above), whatever their number.
+// Whether the state is one for threads (the threshold above), whatever their number.
 bool force_loop_threadable(const NeighborList& list, std::size_t particles);
 
 // The spatial sort packs the particles at the border between this many equal shares of the rows

@@ -246,9 +246,8 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
 
 void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
   const std::size_t n = p_.size();
-  // Threads can run the list builds from kThreadedParticles, and the force loop and the
-  // integrator where the state is dense enough too (force_loop_threads); the timing then decides
-  // whether they do (thread_choice.hpp).
+  // Threads can run the list builds, the force loop and the integrator from kThreadedParticles
+  // (force_loop_threads); the timing then decides whether they do (thread_choice.hpp).
   const double entries_per_particle =
       list_.rows() == n && n > 0 ? static_cast<double>(list_.start[n]) / static_cast<double>(n) : 0.0;
   const bool one_thread = thread_choice_.threads(threads_for_particles(n), entries_per_particle) == 1;

@@ -1,8 +1,7 @@
 #pragma once
 // Whether a step runs on OpenMP's threads or on one, chosen by timing both now and then. Threads
-// run a step's neighbour build from kThreadedParticles, and its force loop and integrator where
-// the state is dense enough too (force_loop_threads): that rule says when threads can pay;
-// whether they do depends on what it cannot see. On these 2-vCPU machines two threads gave
+// can run a step's neighbour build, force loop and integrator from kThreadedParticles
+// (force_loop_threads); whether they pay depends on the state and on what no rule can see. On these 2-vCPU machines two threads gave
 // 1.3-1.7 x on a dense 5000-particle state when the host placed the vCPUs well, and were
 // 1.3-1.9 x slower than one thread beside one other busy process, 22-27 x slower beside 4-10
 // (docs/performance.md, nineteenth round). The forces,
@@ -57,7 +56,7 @@ class ThreadChoice {
 
   // The particles were renumbered with the threads' border packed (interface_first) where it was
   // not: threads pay more from now on, so the next trial comes early. Measured on the benchmark
-  // scene: as it became dense enough for threads, before that renumbering, 2 threads took 189 us
+  // scene: as it became dense (3 entries per particle, the rule then), before that renumbering, 2 threads took 189 us
   // a step against 157 on one; after it, 143 against 184.
   void border_packed() { retry_ = true; }
   // What the last trial decided: the threads of settled steps (0 before any trial).

@@ -301,8 +301,8 @@ TEST(CheckpointResume, ASkinOtherThanTheCheckpointsIsRefusedWithBothValues) {
   EXPECT_EQ(file_text(tmp.path() / "run" / "observables.csv"), csv);  // nothing written
 }
 
-// 2000 particles: from kThreadedParticles the numbering packs the threads' border as soon as the
-// state is dense enough (System::evaluate_forces), once; a resumed run must know it did.
+// 2000 particles: from kThreadedParticles the numbering packs the threads' border at the first
+// rebuild with a list (System::evaluate_forces), once; a resumed run must know it did.
 // One thread: on more the sums (pressure, energies) differ at round-off by design (--repeatable).
 TEST(CheckpointResume, AResumedStateForThreadsEqualsTheUninterruptedRunBitForBit) {
   const int saved = omp_get_max_threads();

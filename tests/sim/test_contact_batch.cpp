@@ -140,7 +140,7 @@ TEST(BatchedLoopThreads, TwoThreadsGiveTheOnePassLoopBitForBit) {
   const System s = worked_state(params, 3000);  // above kThreadedParticles
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
-  // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
+  // the threaded loop (kThreadedParticles), or this tests nothing
   ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), 2);
   expect_same_evaluation(s, true);
   omp_set_num_threads(saved);

@@ -11,7 +11,7 @@
 using namespace mm::sim;
 
 namespace {
-// A seeded random packing at nu = 0.6 (dense enough for the threaded force loop), on the
+// A seeded random packing at nu = 0.6 (above kThreadedParticles for the threaded force loop), on the
 // calling thread count.
 System packed_system(std::size_t count, std::uint64_t seed, const ContactParams& params, std::int64_t sort_every) {
   ParticleSpec spec;
@@ -45,7 +45,7 @@ TEST(Threads, AnyThreadCountGivesTheSerialTrajectoryBitForBit) {
     s.set_strain_rate(-1e-3);
     for (int step = 0; step < 150; ++step)  // measuring steps too, the last with the contacts
       s.step(step % 50 == 49, step == 149 ? &records[t] : nullptr, step == 149 ? &pairs[t] : nullptr);
-    // dense enough for the threaded loop (kThreadedEntriesPerParticle), or this tests nothing
+    // the threaded loop (kThreadedParticles), or this tests nothing
     ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
     x[t] = s.particles().x;
     vx[t] = s.particles().vx;
@@ -97,7 +97,7 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
     omp_set_num_threads(threads);
     Particles p = s.particles();
     NeighborList list = s.neighbor_list();
-    EXPECT_EQ(force_loop_threads(list, p.size()), threads);  // dense enough, or this tests nothing
+    EXPECT_EQ(force_loop_threads(list, p.size()), threads);  // threaded, or this tests nothing
     ForceLoopOptions o;
     o.dt = s.dt();
     ForceWorkspace ws;
@@ -307,7 +307,7 @@ double packed_border_fraction(const NeighborList& list) {
 }
 }  // namespace
 
-// A state dense enough for threads is renumbered with the threads' border packed at its first
+// A state for threads is renumbered with the threads' border packed at its first
 // neighbour rebuild, not sort_every steps later: a run that starts dense has the border in few
 // lines from then on.
 TEST(Threads, ADenseStateGetsItsBorderPackedAtTheFirstRebuild) {
