@@ -222,7 +222,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   if (o.pairs) o.pairs->clear();
   std::vector<ThreadSums> sums(threads);
   if (ws.batches.size() < static_cast<std::size_t>(threads)) ws.batches.resize(threads);
-  if (!Measure && !o.one_pass) ws.entry_rows.update(list);
+  if (!Measure && !o.one_pass) ws.entry_rows.update(list, threads);
   const bool prefetch = o.prefetch.value_or(n >= kPrefetchParticles);
   // Ordinary steps take the batched loop; measuring steps (and tests asking for the reference)
   // the one-pass loop, which also writes counts, records and the full virial.
@@ -339,11 +339,16 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 
 }  // namespace
 
-void EntryRows::update(const NeighborList& list) {
+void EntryRows::update(const NeighborList& list, int threads) {
   if (revision == list.revision() && row.size() == list.j.size()) return;
   row.resize(list.j.size());
-  for (std::size_t i = 0; i < list.rows(); ++i)
-    std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
+  const std::size_t n = list.rows();
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i)
+      std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
+  }
   revision = list.revision();
 }
 

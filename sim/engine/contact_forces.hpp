@@ -98,7 +98,9 @@ struct ForceLoopOptions {
 struct EntryRows {
   std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
   std::vector<std::uint32_t> row;
-  void update(const NeighborList& list);
+  // On `threads` threads, each filling consecutive rows (at a rebuild of a dilute state on two
+  // threads this ran on the master alone, 1.7 % of the samples, twenty-second round).
+  void update(const NeighborList& list, int threads = 1);
 };
 
 // Scratch of the force loop (per thread, and what is derived from the list), kept between steps

@@ -319,31 +319,46 @@ void NeighborList::collect_rows(const Particles& p, const PeriodicCube& box, int
 
 
 void NeighborList::transfer_history() {
-  const std::size_t m = j.size();
-  delta_max.assign(m, 0.0);
+  if (start.empty()) return;
+  const std::size_t m = j.size(), n = start.size() - 1;
+  // Sized here, filled below row by row (zero, or the old history): on threads, each its rows.
+  // At the rebuilds of a dilute state on two threads this ran on the master alone (2.2 % of the
+  // samples, docs/performance.md, twenty-second round).
+  delta_max.resize(m);
   if (with_spring_) {
-    xi_x.assign(m, 0.0);
-    xi_y.assign(m, 0.0);
-    xi_z.assign(m, 0.0);
-    sliding.assign(m, 0);
+    xi_x.resize(m);
+    xi_y.resize(m);
+    xi_z.resize(m);
+    sliding.resize(m);
   }
-  if (old_start_.size() != start.size()) return;  // first build, or particle count changed
-  const std::size_t n = start.size() - 1;
-  for (std::size_t a = 0; a < n; ++a) {
-    std::uint32_t k = start[a], ko = old_start_[a];
-    const std::uint32_t k_end = start[a + 1], ko_end = old_start_[a + 1];
-    while (k < k_end && ko < ko_end) {
-      if (j[k] < old_j_[ko]) { ++k; continue; }
-      if (old_j_[ko] < j[k]) { ++ko; continue; }
-      delta_max[k] = old_delta_max_[ko];
-      if (with_spring_) {
-        xi_x[k] = old_xi_x_[ko];
-        xi_y[k] = old_xi_y_[ko];
-        xi_z[k] = old_xi_z_[ko];
-        sliding[k] = old_sliding_[ko];
+  const bool transfer = old_start_.size() == start.size();  // not at the first build, nor after N changed
+  const int threads = one_thread_ ? 1 : threads_for_particles(n);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    const std::uint32_t e0 = start[begin], e1 = start[end];
+    std::fill(delta_max.begin() + e0, delta_max.begin() + e1, 0.0);
+    if (with_spring_) {
+      for (auto* v : {&xi_x, &xi_y, &xi_z}) std::fill(v->begin() + e0, v->begin() + e1, 0.0);
+      std::fill(sliding.begin() + e0, sliding.begin() + e1, std::uint8_t{0});
+    }
+    for (std::size_t a = begin; transfer && a < end; ++a) {
+      std::uint32_t k = start[a], ko = old_start_[a];
+      const std::uint32_t k_end = start[a + 1], ko_end = old_start_[a + 1];
+      while (k < k_end && ko < ko_end) {
+        if (j[k] < old_j_[ko]) { ++k; continue; }
+        if (old_j_[ko] < j[k]) { ++ko; continue; }
+        delta_max[k] = old_delta_max_[ko];
+        if (with_spring_) {
+          xi_x[k] = old_xi_x_[ko];
+          xi_y[k] = old_xi_y_[ko];
+          xi_z[k] = old_xi_z_[ko];
+          sliding[k] = old_sliding_[ko];
+        }
+        ++k;
+        ++ko;
       }
-      ++k;
-      ++ko;
     }
   }
 }
