@@ -1,7 +1,8 @@
 #include "sim/engine/thread_split.hpp"
 
 #include <algorithm>
-#include <limits>
+#include <atomic>
+#include <omp.h>
 
 namespace mm::sim {
 
@@ -69,15 +70,32 @@ void ThreadSplit::update(const NeighborList& list, int threads) {
     cumulative += share[t - 1];
     rows_at[t] = std::max(first_row_at_share(list.start, cumulative), rows_at[t - 1]);
   }
-  constexpr std::uint16_t none = std::numeric_limits<std::uint16_t>::max();
-  first.assign(n, none);
-  // Threads in increasing order: the first one to claim a particle is the lowest.
-  for (int t = 0; t < threads; ++t)
-    for (std::size_t i = rows_at[t]; i < rows_at[t + 1]; ++i) {
-      if (first[i] == none) first[i] = static_cast<std::uint16_t>(t);
-      for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
-        if (first[list.j[k]] == none) first[list.j[k]] = static_cast<std::uint16_t>(t);
+  // The lowest thread that adds to each particle. A thread adds to its own rows' particles and
+  // to their neighbours j > i, so a particle of thread t's rows has first <= t, and only lower
+  // threads can make it less. On the threads (at each rebuild of a dilute state on two threads
+  // this ran on the master alone, 3.5 % of the samples, twenty-second round): each marks its own
+  // rows, then lowers the particles beyond them it adds to (the border: few), by an atomic
+  // minimum where two threads could meet there.
+  first.resize(n);
+#pragma omp parallel num_threads(threads) if (threads > 1 && n >= kThreadedParticles)
+  {
+    const int team = omp_get_num_threads();
+    for (int t = omp_get_thread_num(); t < threads; t += team)
+      std::fill(first.begin() + rows_at[t], first.begin() + rows_at[t + 1], static_cast<std::uint16_t>(t));
+#pragma omp barrier
+    for (int t = omp_get_thread_num(); t < threads; t += team) {
+      const std::uint16_t mine = static_cast<std::uint16_t>(t);
+      const std::size_t own_end = rows_at[t + 1];
+      for (std::uint32_t k = list.start[rows_at[t]]; k < list.start[own_end]; ++k) {
+        const std::uint32_t p = list.j[k];
+        if (p < own_end) continue;
+        std::atomic_ref<std::uint16_t> f(first[p]);
+        std::uint16_t seen = f.load(std::memory_order_relaxed);
+        while (mine < seen && !f.compare_exchange_weak(seen, mine, std::memory_order_relaxed)) {
+        }
+      }
     }
+  }
   first_runs.assign(threads, {});
   for (std::size_t i = 0; i < n;) {
     std::size_t e = i + 1;
