@@ -17,9 +17,9 @@ struct RunCommandOptions {
   int threads = 0;
 };
 
-// One thread unless asked: with a second OpenMP thread the step's barriers stall whenever the OS
-// gives that core to another process, 27 x slower than one thread (docs/performance.md); on an
-// idle 2-core machine two threads gain ~1.3 x in dense states (paper.toml: 25.6 -> 20.0 min).
+// One thread unless asked: a second OpenMP thread pays only where the host gives it a core of its
+// own and places it well (1.17-1.67 x on the benchmark scene, twenty-second round); the run then
+// times threads against one thread and keeps the faster (docs/performance.md).
 void choose_threads(int requested) {
   if (requested > 0) omp_set_num_threads(requested);
   else if (std::getenv("OMP_NUM_THREADS") == nullptr) omp_set_num_threads(1);
