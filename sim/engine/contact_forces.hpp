@@ -54,10 +54,10 @@ struct ForceSums {
 // Until the twenty-second round also below 3 list entries per particle: in the dilute states
 // threads did not pay on these 2-vCPU machines. Since ThreadChoice (thread_choice.hpp) times
 // threads against one thread in every state, that rule only kept them from the states where
-// they do pay: on the benchmark scene's dilute squeeze (24 000 steps, ~1-2 entries per particle,
-// a rebuild every 13 steps) two threads took 1.44-1.50 s against 1.71-1.76 s with the rule, when
-// the host placed the vCPUs well; where it did not, the timing keeps such steps on one thread
-// (docs/performance.md, twenty-second round).
+// they do pay: the benchmark scene's squeeze (mostly a gas, about 1.5 entries per particle and a
+// rebuild every 13 steps) took 2.28-2.34 s on two threads against 2.61-2.79 s with the rule,
+// when the host placed the vCPUs well; where it did not, the timing keeps such steps on one
+// thread (docs/performance.md, twenty-second round).
 
 // How many threads the force loop (and with it the integrator) can use for this list: all of
 // OpenMP's, or 1 below the threshold above. Depends on the state only; whether they then do is
