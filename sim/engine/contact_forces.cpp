@@ -345,8 +345,8 @@ void EntryRows::update(const NeighborList& list, int threads) {
   const std::size_t n = list.rows();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i)
+    const auto [begin, end] = this_threads_share(n);
+    for (std::size_t i = begin; i < end; ++i)
       std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
   }
   revision = list.revision();

@@ -42,7 +42,7 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
   {
     // the team OpenMP gave (it may be smaller than asked for), not the number asked for
     const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    const auto [begin, end] = this_threads_share(n);
     std::vector<std::uint32_t>& mine = thread_rows[t];
     fill(begin, end, mine);
 #pragma omp barrier
@@ -63,6 +63,11 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
 
 int threads_for_particles(std::size_t particles) {
   return particles >= kThreadedParticles ? std::max(1, omp_get_max_threads()) : 1;
+}
+
+std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n) {
+  const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
+  return {n * t / team, n * (t + 1) / team};
 }
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
@@ -335,8 +340,7 @@ void NeighborList::transfer_history() {
   const int threads = one_thread_ ? 1 : threads_for_particles(n);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    const auto [begin, end] = this_threads_share(n);
     const std::uint32_t e0 = start[begin], e1 = start[end];
     std::fill(delta_max.begin() + e0, delta_max.begin() + e1, 0.0);
     if (with_spring_) {

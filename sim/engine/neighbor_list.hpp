@@ -8,6 +8,7 @@
 // each, its distance is >= (a_i + a_j + skin) s - 2 d_max, which must stay >= a_i + a_j.
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "sim/engine/particles.hpp"
@@ -21,6 +22,9 @@ namespace mm::sim {
 inline constexpr std::size_t kThreadedParticles = 2000;
 // OpenMP's threads for `particles` particles: all of them from kThreadedParticles, else 1.
 int threads_for_particles(std::size_t particles);
+// Inside a parallel region: the calling thread's equal share [begin, end) of n consecutive
+// items (rows, particles), by its number in the team OpenMP gave.
+std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n);
 
 // Where rows of a CSR list (`start`: rows + 1 row starts) are cut for a share of its entries:
 // the first row whose entries before it reach `fraction` of all (the row count if none). The
