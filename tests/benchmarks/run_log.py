@@ -21,6 +21,12 @@ def stepping_seconds(log):
     return seconds, steps
 
 
+def _phases(log):
+    """Each phase line of a run of more than one phase, as (steps, seconds, builds)."""
+    return [(int(steps), float(seconds), int(builds)) for steps, seconds, builds in re.findall(
+        r": phase \d+ \([^)]*\): (\d+) steps in ([\d.eE+-]+) s \(\d+ steps/s\), (\d+) neighbour builds", log)]
+
+
 def timed_phase_seconds(log):
     """The wall time and steps of the run's last protocol phase, when the run printed its phases.
 
@@ -29,16 +35,16 @@ def timed_phase_seconds(log):
     The N scans put an untimed warm-up phase first, so that every N is timed over the same steps
     of the protocol and without the run's cold start. A run of one phase: stepping_seconds.
     """
-    phases = re.findall(r": phase \d+ \([^)]*\): (\d+) steps in ([\d.eE+-]+) s", log)
+    phases = _phases(log)
     if not phases:
         return stepping_seconds(log)
-    steps, seconds = phases[-1]
-    return float(seconds), int(steps)
+    steps, seconds, _ = phases[-1]
+    return seconds, steps
 
 
 def timed_phase_builds(log):
     """The neighbour builds of the phase timed_phase_seconds times (of the whole run for one phase)."""
-    phases = re.findall(r": phase \d+ \([^)]*\): .* (\d+) neighbour builds", log)
+    phases = _phases(log)
     if phases:
-        return int(phases[-1])
+        return phases[-1][2]
     return int(re.search(r"(\d+) neighbour builds", log).group(1))
