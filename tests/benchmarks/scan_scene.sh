@@ -6,20 +6,9 @@
 # lammps_n_scan.sh steps 0-300 rebuild the list every 18 steps, steps 3000-30000 every 490.
 # Usage: scan_scene_tail WARM_UP STEPS [MORE_OUTPUT_LINES]
 scan_scene_tail() {
-  if [ "$1" -gt 0 ]; then
-    cat <<TOML
-[[protocol]]
-kind = "compress"
-box_strain_rate = -3.8e-5
-steps = $1
-
-TOML
-  fi
+  if [ "$1" -gt 0 ]; then scan_compress_phase "$1"; echo; fi
+  scan_compress_phase "$2"
   cat <<TOML
-[[protocol]]
-kind = "compress"
-box_strain_rate = -3.8e-5
-steps = $2
 
 [output]
 observables_every = $(($1 + $2))
@@ -27,5 +16,15 @@ snapshots_every = 0
 contacts = false
 checkpoint_every = 0
 ${3:-}
+TOML
+}
+
+# STEPS steps of compression at the paper's strain rate.
+scan_compress_phase() {
+  cat <<TOML
+[[protocol]]
+kind = "compress"
+box_strain_rate = -3.8e-5
+steps = $1
 TOML
 }
