@@ -21,7 +21,10 @@ namespace {
 std::pair<std::int64_t, std::int64_t> thread_share(const NeighborList& list, const ThreadSplit& split,
                                                    std::int64_t n) {
   const std::int64_t t = omp_get_thread_num(), threads = omp_get_num_threads();
-  if (list.rows() != static_cast<std::size_t>(n)) return {n * t / threads, n * (t + 1) / threads};
+  if (list.rows() != static_cast<std::size_t>(n)) {
+    const auto [begin, end] = this_threads_share(static_cast<std::size_t>(n));
+    return {static_cast<std::int64_t>(begin), static_cast<std::int64_t>(end)};
+  }
   if (split.holds_for(list, static_cast<int>(threads)))
     return {static_cast<std::int64_t>(split.rows_at[t]), static_cast<std::int64_t>(split.rows_at[t + 1])};
   const auto equal_split = [&](std::int64_t part) {
