@@ -238,13 +238,16 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
   };
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
   auto on_one_thread = [&]() {
-    if (!o.drag_started) damping = start_with_background_damping(p, params, o.dt);
+    if (!o.drag_started && !o.drift_first) damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records, o.pairs);
   };
+  bool outdated = false;  // drift_first moved a particle too far for the list
   if (threads == 1) {
-    on_one_thread();
+    if (o.drift_first && o.drift_first->drift(0, static_cast<std::int64_t>(n), 0)) outdated = true;
+    else on_one_thread();
+    if (o.drift_first && !outdated) damping = o.drift_first->drag_energy();
   } else {
     // Each particle's contributions arrive in list order whatever the thread count
     // (thread_split.hpp): the forces are those of one thread, bit for bit.
@@ -257,6 +260,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     for (auto& r : ws.pairs) r.clear();
     ws.deferred.resize(threads);
     for (auto& d : ws.deferred) d.clear();
+    ws.moved_far.assign(threads, 0);
     const int arrays = Friction ? 6 : 3;
     const double gb = params.gamma_b(), gbr = params.gamma_br();
     double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
@@ -275,44 +279,57 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       if (omp_get_num_threads() != threads) {
         // OpenMP gave fewer threads than the split was made for: one of them does it all
         // (its damping_power stays zero: `damping` has the energy).
-        if (t == 0) on_one_thread();
+        if (t == 0) {
+          if (o.drift_first && o.drift_first->drift(0, static_cast<std::int64_t>(n), 0)) outdated = true;
+          else on_one_thread();
+        }
       } else {
         const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
-        // The particles this thread adds to first start at the drag, as with one thread, unless
-        // the drift has started every particle already (drag_started, System::advance_positions).
-        double power = 0.0;
-        if (!o.drag_started)
-          for (const auto& [b, e] : ws.split.first_runs[t])
-            for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
-        damping_power[t] = power;
-        ForceTarget out = direct;
-        out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
-        out.first = ws.split.first.data();
-        out.thread = static_cast<std::uint16_t>(t);
-        out.deferred = &ws.deferred[t];
-        const bool timed = ws.split.balances(n);
-        const double started = timed ? omp_get_wtime() : 0.0;
-        rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
-        if (timed) ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
-#pragma omp barrier
-        // Deferred contributions, thread after thread: thread u's go to particles of threads
-        // below it, which are done now, and of u itself; the last thread's only to its own.
-        for (int u = 1; u < threads; ++u) {
-          if (t == u) add_deferred<Friction>(ws.deferred[u], out);
-          if (u + 1 < threads) {
-#pragma omp barrier
-          }
+        if (o.drift_first) {
+          ws.moved_far[t] = o.drift_first->drift(static_cast<std::int64_t>(row_begin),
+                                                 static_cast<std::int64_t>(row_end), t);
+          ws.barrier.wait(threads);  // every particle drifted; every thread's answer known
         }
-        // This thread's particles are complete: no higher thread adds to them (j > i).
-        const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
-        if (o.contact_count)
-          for (std::int64_t i = begin; i < end; ++i) {
-            std::uint32_t c = 0;
-            for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
-            (*o.contact_count)[i] = c;
+        bool far_somewhere = false;  // each thread reads the same answers: all go on or none
+        for (const std::uint8_t far : ws.moved_far)
+          if (far) far_somewhere = true;
+        if (t == 0) outdated = far_somewhere;
+        if (!far_somewhere) {
+          // The particles this thread adds to first start at the drag, as with one thread, unless
+          // the drift has started every particle already (drag_started, System::advance_positions).
+          double power = 0.0;
+          if (!o.drag_started && !o.drift_first)
+            for (const auto& [b, e] : ws.split.first_runs[t])
+              for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
+          damping_power[t] = power;
+          ForceTarget out = direct;
+          out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
+          out.first = ws.split.first.data();
+          out.thread = static_cast<std::uint16_t>(t);
+          out.deferred = &ws.deferred[t];
+          const bool timed = ws.split.balances(n);
+          const double started = timed ? omp_get_wtime() : 0.0;
+          rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
+          if (timed) ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
+          ws.barrier.wait(threads);
+          // Deferred contributions, thread after thread: thread u's go to particles of threads
+          // below it, which are done now, and of u itself; the last thread's only to its own.
+          for (int u = 1; u < threads; ++u) {
+            if (t == u) add_deferred<Friction>(ws.deferred[u], out);
+            if (u + 1 < threads) ws.barrier.wait(threads);
           }
+          // This thread's particles are complete: no higher thread adds to them (j > i).
+          const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
+          if (o.contact_count)
+            for (std::int64_t i = begin; i < end; ++i) {
+              std::uint32_t c = 0;
+              for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
+              (*o.contact_count)[i] = c;
+            }
+        }
       }
     }
+    if (o.drift_first && !outdated) damping = o.drift_first->drag_energy();
     for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
@@ -321,6 +338,11 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         o.pairs->i.insert(o.pairs->i.end(), ws.pairs[t].i.begin(), ws.pairs[t].i.end());
         o.pairs->j.insert(o.pairs->j.end(), ws.pairs[t].j.begin(), ws.pairs[t].j.end());
       }
+  }
+  if (outdated) {
+    ForceSums none;
+    none.list_outdated = true;
+    return none;
   }
   ForceSums total;
   double trace = 0.0;

@@ -5,11 +5,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include "sim/contact/contact_params.hpp"
 #include "sim/engine/contact_batch.hpp"
+#include "sim/engine/team_barrier.hpp"
 #include "sim/engine/thread_split.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
@@ -48,6 +50,22 @@ struct ForceSums {
   // Trace of the normal dashpots' virial, sum (-gamma_n v_n) r: the affine deformation works
   // against the dashpots too (they see only the non-affine velocity), and that work is dissipated.
   double viscous_virial = 0.0;
+  // ForceLoopOptions::drift_first found a particle too far for the list: no contact was added,
+  // and the sums above are zero. The caller rebuilds the list and evaluates again.
+  bool list_outdated = false;
+};
+
+// The step's drift, run by the force loop's threads in its own parallel region rather than in a
+// region before it. libgomp's region costs ~2 us on these VMs (a futex system call at its start
+// and at its end), and a step of the benchmark's dilute squeeze ~65 us on two threads
+// (docs/performance.md, twenty-third round). Each thread drifts the particles of its rows, which
+// starts their forces at the drag, then the threads meet: the loop goes on unless one of them
+// moved too far for the list.
+struct DriftFirst {
+  // particles [begin, end) on thread t; true when one of them moved too far for the list
+  std::function<bool(std::int64_t begin, std::int64_t end, int t)> drift;
+  // once every thread has drifted: the energy the drag dissipates in the step
+  std::function<double()> drag_energy;
 };
 
 // The force loop (and the integrator) stay serial below kThreadedParticles (neighbor_list.hpp).
@@ -88,6 +106,8 @@ struct ForceLoopOptions {
   // Set: the forces and torques already hold the background drag -gamma v (the drift wrote it,
   // drift_particles), which dissipates this energy in the step; the loop adds the contacts only.
   std::optional<double> drag_started;
+  // Set: the loop's threads run this drift first, and the drag it starts replaces drag_started.
+  const DriftFirst* drift_first = nullptr;
   // One thread whatever the state allows (System's ThreadChoice found threads slower): the same
   // forces, bit for bit.
   bool one_thread = false;
@@ -114,6 +134,8 @@ struct ForceWorkspace {
   std::vector<std::vector<ContactRecord>> records;
   std::vector<ContactPairs> pairs;
   std::vector<ContactBatch> batches;   // one per thread
+  TeamBarrier barrier;                 // between the drift, the direct and the deferred adds
+  std::vector<std::uint8_t> moved_far; // per thread, what its drift_first found
 };
 
 // Sets forces (and torques) to the background damping and adds the contact forces. With OpenMP

@@ -100,7 +100,7 @@ double System::rotational_energy() const {
 // also checks whether the neighbour list still holds: each particle sees the same operations in
 // the same order as in separate passes, so results are bit-identical, with one sweep of memory
 // and, with threads, one parallel region instead of four.
-double System::advance_positions() {
+DriftStep System::deform_box() {
   double s = 1.0;
   if (strain_rate_ != 0.0) {
     s = std::exp(strain_rate_ * dt_);
@@ -111,14 +111,18 @@ double System::advance_positions() {
     dissipated_energy_ -= sums_.viscous_virial * (s - 1.0);  // the part done on the dashpots
     box_.length *= s;
   }
+  const DriftStep drift{s, dt_, box_.length, params_.gamma_b(), params_.gamma_br(), kick_pending_};
+  kick_pending_ = false;
+  return drift;
+}
+
+double System::advance_positions(const DriftStep& drift) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const NeighborList::DisplacementCheck check = list_.displacement_check(p_.size(), box_);
   // No list yet (or the box shrank past the skin): rebuilt anyway, nothing to check against.
   const NeighborList::DisplacementCheck* against = check.rebuild_anyway ? nullptr : &check;
   const IntegratorArrays arrays(p_);
-  const double gb = params_.gamma_b(), gbr = params_.gamma_br();
-  const DriftStep drift{s, dt_, box_.length, gb, gbr, kick_pending_};
-  kick_pending_ = false;
+  const double gb = drift.gamma_b, gbr = drift.gamma_br;
   bool moved_far = check.rebuild_anyway;
   double v2 = 0.0, w2 = 0.0;
   if (threaded_) {
@@ -140,6 +144,34 @@ double System::advance_positions() {
   }
   rebuild_due_ = moved_far;
   return (gb * v2 + gbr * w2) * dt_;
+}
+
+bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
+                                   ContactPairs* pairs) {
+  const std::size_t n = p_.size();
+  if (!threaded_ || rebuild_due_) return false;
+  const NeighborList::DisplacementCheck check = list_.displacement_check(n, box_);
+  if (check.rebuild_anyway) return false;
+  const IntegratorArrays arrays(p_);
+  drag_sums_.assign(static_cast<std::size_t>(force_loop_threads(list_, n)), DragSums{});
+  DriftFirst first;
+  first.drift = [&](std::int64_t begin, std::int64_t end, int t) {
+    DragSums drag;
+    const bool far = drift_particles(arrays, drift, &check, begin, end, drag);
+    drag_sums_[static_cast<std::size_t>(t)] = drag;
+    return far;
+  };
+  first.drag_energy = [&] {
+    // in thread order from zero, as advance_positions' reduction adds two threads' sums
+    double v2 = 0.0, w2 = 0.0;
+    for (const DragSums& d : drag_sums_) {
+      v2 += d.v2;
+      w2 += d.w2;
+    }
+    return (drift.gamma_b * v2 + drift.gamma_br * w2) * dt_;
+  };
+  evaluate_forces(measure, records, pairs, std::nullopt, false, &first);
+  return true;
 }
 
 void System::close_half_kick() const {
@@ -220,7 +252,7 @@ void System::sort_particles() {
 }
 
 void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                             std::optional<double> drag_started, bool one_thread) {
+                             std::optional<double> drag_started, bool one_thread, const DriftFirst* drift_first) {
   if (rebuild_due_) {
     check_finite();  // a NaN position always triggers a rebuild; stop here, before it spreads
     // Also as soon as the state is one for threads and the numbering has no packed border yet:
@@ -242,7 +274,15 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   o.energy_budget = energy_budget_;
   o.drag_started = drag_started;
   o.one_thread = one_thread;
+  o.drift_first = drift_first;
   sums_ = compute_forces(p_, list_, box_, params_, o, workspace_);
+  if (sums_.list_outdated) {
+    // The drift has moved every particle and started its forces at the drag, as
+    // advance_positions would have: rebuild, then the contacts.
+    rebuild_due_ = true;
+    evaluate_forces(measure, records, pairs, drift_first->drag_energy(), one_thread);
+    return;
+  }
   dissipated_energy_ += sums_.dissipation;
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
@@ -257,8 +297,11 @@ void System::step(bool measure, std::vector<ContactRecord>* records, ContactPair
   threaded_ = !one_thread && force_loop_threads(list_, n) > 1;
   const bool timed = thread_choice_.timing();
   const double started = timed ? omp_get_wtime() : 0.0;
-  const double drag_energy = advance_positions();
-  evaluate_forces(measure, records, pairs, drag_energy, one_thread);
+  const DriftStep drift = deform_box();
+  if (!advance_in_force_loop(drift, measure, records, pairs)) {
+    const double drag_energy = advance_positions(drift);
+    evaluate_forces(measure, records, pairs, drag_energy, one_thread);
+  }
   kick_pending_ = true;  // step 5, left to the next drift unless the state is looked at first
   time_ += dt_;
   ++step_;

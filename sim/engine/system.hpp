@@ -19,6 +19,7 @@
 
 #include "sim/contact/contact_params.hpp"
 #include "sim/engine/contact_forces.hpp"
+#include "sim/engine/integrator_kernels.hpp"
 #include "sim/engine/neighbor_list.hpp"
 #include "sim/engine/particles.hpp"
 #include "sim/engine/spatial_sort.hpp"
@@ -103,12 +104,20 @@ class System {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
-  // deform (1.), half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the
-  // background damping; returns the energy that drag dissipates in this step.
-  double advance_positions();
+  // 1., the box's affine deformation; returns the step's drift for what follows.
+  DriftStep deform_box();
+  // half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the background
+  // damping; returns the energy that drag dissipates in this step.
+  double advance_positions(const DriftStep& drift);
+  // 2.-4. in the force loop's parallel region (DriftFirst), when threads take the step and
+  // there is a list to check the drift against; false, and nothing done, when not.
+  bool advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
+                             ContactPairs* pairs);
   // 4., the forces. drag_started: the drift's drag energy, when the forces already hold the drag.
+  // drift_first: the drift is still to do, by the force loop's threads.
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,
-                       std::optional<double> drag_started, bool one_thread = false);
+                       std::optional<double> drag_started, bool one_thread = false,
+                       const DriftFirst* drift_first = nullptr);
   // 5., the closing half kick, if the last step left it to the next drift. Const: it changes
   // how the state is stored, not the state.
   void close_half_kick() const;
@@ -144,6 +153,7 @@ class System {
   ForceWorkspace workspace_;
   ThreadChoice thread_choice_;
   std::vector<std::uint32_t> counts_;
+  std::vector<DragSums> drag_sums_;  // per thread, of advance_in_force_loop's drift
 };
 
 }  // namespace mm::sim

@@ -243,6 +243,42 @@ TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
   });
 }
 
+// On threads the step's drift runs in the force loop's region (DriftFirst); when it moves a
+// particle beyond the skin the loop stops, the list is rebuilt and the forces evaluated again.
+// Both give one thread's trajectory bit for bit, and the energy sums (the drag's from the
+// drift's per-thread sums) at round-off.
+TEST(Threads, TheDriftInTheForceLoopGivesTheSerialTrajectoryAndEnergies) {
+  ContactParams params;  // Table 1: background damping on velocities and spins
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], vx[2], wz[2];
+  double dissipated[2], work[2];
+  std::size_t builds[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System s = packed_system(2500, 31, params, 40);
+    s.set_adaptive_threads(false);  // every step on the threads: each rebuild after the first is the drift's
+    s.set_strain_rate(-1e-3);
+    for (int step = 0; step < 200; ++step) s.step(step % 50 == 49);
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
+    x[t] = s.particles().x;
+    vx[t] = s.particles().vx;
+    wz[t] = s.particles().wz;
+    dissipated[t] = s.dissipated_energy();
+    work[t] = s.deformation_work();
+    builds[t] = s.neighbor_list().builds();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_GT(builds[0], 5u);  // the drift found the list outdated, and the loop stopped, often
+  EXPECT_EQ(builds[0], builds[1]);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(vx[0], vx[1]);
+  EXPECT_EQ(wz[0], wz[1]);
+  ASSERT_GT(dissipated[0], 0.0);
+  EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
+  EXPECT_NEAR(work[1] / work[0], 1.0, 1e-12);
+}
+
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
 // per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit. At
 // kBalancedParticles, where the balance would otherwise move the cut.
