@@ -21,13 +21,15 @@
 
 namespace mm::sim {
 
-// From this many particles the cut follows the threads' speed (ThreadSplit::balance). Below, the
-// border between the threads is a large part of the particles (12 % at N = 5000), and a cut off
-// the spatial sort's interface (interface_first) spreads it over lines both threads write: at
-// N = 5000, with the vCPUs 36 % apart, 2 threads took 4.8-4.9 s balanced against 4.5-4.6 s with
-// equal shares; at 2.7e4 the balance gained 3 %, at 1.25e5 2-6 % (docs/performance.md,
-// nineteenth round).
-inline constexpr std::size_t kBalancedParticles = 20000;
+// From this many particles the cut follows the threads' speed (ThreadSplit::balance). A cut off
+// the spatial sort's interface (interface_first) spreads the border over lines both threads
+// write, which the nineteenth round found to cost more than the balance gained at N = 5000, and
+// so balanced only from 20 000. With the drift in the force loop's region and its spinning
+// barrier (twenty-third round) the balance no longer loses there: on the benchmark scene
+// (N = 10 008) and a 5000-particle compression, 2 threads balanced were as fast as with equal
+// shares while the vCPUs ran alike, and 4-9 % faster while they did not. At 2500 it made no
+// difference either way, and it stays off below 5000.
+inline constexpr std::size_t kBalancedParticles = 5000;
 
 struct ThreadSplit {
   std::uint64_t revision = 0;  // of the list it was derived from (NeighborList::revision)
