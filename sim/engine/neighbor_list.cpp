@@ -8,6 +8,7 @@
 
 #include "sim/engine/cell_scan.hpp"
 #include "sim/engine/huge_pages.hpp"
+#include "sim/engine/team_barrier.hpp"
 
 namespace mm::sim {
 
@@ -38,6 +39,7 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
                      std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill) {
   const int threads = one_thread ? 1 : threads_for_particles(n);
   thread_rows.resize(threads);
+  TeamBarrier barrier;  // libgomp's costs a system call (team_barrier.hpp); a dilute state rebuilds often
 #pragma omp parallel num_threads(threads)
   {
     // the team OpenMP gave (it may be smaller than asked for), not the number asked for
@@ -45,13 +47,13 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
     const auto [begin, end] = this_threads_share(n);
     std::vector<std::uint32_t>& mine = thread_rows[t];
     fill(begin, end, mine);
-#pragma omp barrier
-#pragma omp single
-    {
+    barrier.wait(static_cast<int>(team));
+    if (t == 0) {
       std::size_t total = 0;
       for (std::size_t u = 0; u < team; ++u) total += thread_rows[u].size();
       row_j.resize(total);
     }
+    barrier.wait(static_cast<int>(team));
     std::size_t offset = 0;  // entries of the threads before this one
     for (std::size_t u = 0; u < t; ++u) offset += thread_rows[u].size();
     std::copy(mine.begin(), mine.end(), row_j.begin() + static_cast<std::ptrdiff_t>(offset));

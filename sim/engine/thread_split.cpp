@@ -4,6 +4,8 @@
 #include <atomic>
 #include <omp.h>
 
+#include "sim/engine/team_barrier.hpp"
+
 namespace mm::sim {
 
 void ThreadSplit::rebalance() {
@@ -77,12 +79,13 @@ void ThreadSplit::update(const NeighborList& list, int threads) {
   // rows, then lowers the particles beyond them it adds to (the border: few), by an atomic
   // minimum where two threads could meet there.
   first.resize(n);
+  TeamBarrier barrier;
 #pragma omp parallel num_threads(threads) if (threads > 1 && n >= kThreadedParticles)
   {
     const int team = omp_get_num_threads();
     for (int t = omp_get_thread_num(); t < threads; t += team)
       std::fill(first.begin() + rows_at[t], first.begin() + rows_at[t + 1], static_cast<std::uint16_t>(t));
-#pragma omp barrier
+    barrier.wait(team);
     for (int t = omp_get_thread_num(); t < threads; t += team) {
       const std::uint16_t mine = static_cast<std::uint16_t>(t);
       const std::size_t own_end = rows_at[t + 1];
