@@ -25,10 +25,10 @@ namespace mm::sim {
 // the spatial sort's interface (interface_first) spreads the border over lines both threads
 // write, which the nineteenth round found to cost more than the balance gained at N = 5000, and
 // so balanced only from 20 000. With the drift in the force loop's region and its spinning
-// barrier (twenty-third round) the balance no longer loses there: on the benchmark scene
-// (N = 10 008) and a 5000-particle compression, 2 threads balanced were as fast as with equal
-// shares while the vCPUs ran alike, and 4-9 % faster while they did not. At 2500 it made no
-// difference either way, and it stays off below 5000.
+// barrier (twenty-third round) the balance no longer loses there: on the benchmark scene and on
+// a compression of the paper's law, both at N = 5000, 2 threads balanced were as fast as with
+// equal shares while the vCPUs ran alike, and 4-9 % faster while they did not. At 2500 it made
+// no difference either way, and it stays off below 5000.
 inline constexpr std::size_t kBalancedParticles = 5000;
 
 struct ThreadSplit {
