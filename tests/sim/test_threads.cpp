@@ -279,6 +279,51 @@ TEST(Threads, TheDriftInTheForceLoopGivesTheSerialTrajectoryAndEnergies) {
   EXPECT_NEAR(work[1] / work[0], 1.0, 1e-12);
 }
 
+// When OpenMP gives the force loop fewer threads than its split was made for (here: steps run
+// by one thread of an active parallel region, where a nested one gets a team of one), the one thread it
+// has drifts every particle and adds every contact: one thread's trajectory and energies.
+TEST(Threads, ATeamSmallerThanTheSplitStillDriftsAndAddsEverything) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], vx[2];
+  double dissipated[2];
+  std::size_t builds[2];
+  for (int run = 0; run < 2; ++run) {
+    omp_set_num_threads(run == 0 ? 1 : 2);
+    System s = packed_system(2500, 37, params, 40);
+    s.set_adaptive_threads(false);
+    s.set_strain_rate(-1e-3);
+    if (run == 0) {
+      for (int step = 0; step < 120; ++step) s.step();
+    } else {
+      int inner_team = 0;
+      const int levels = omp_get_max_active_levels();
+      omp_set_max_active_levels(1);  // a region inside an active one gets one thread
+#pragma omp parallel num_threads(2)
+      if (omp_get_thread_num() == 0) {
+        omp_set_num_threads(2);  // what the nested regions ask for
+        EXPECT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), 2);
+#pragma omp parallel num_threads(2)
+        inner_team = omp_get_num_threads();
+        for (int step = 0; step < 120; ++step) s.step();
+      }
+      omp_set_max_active_levels(levels);
+      EXPECT_EQ(inner_team, 1);
+    }
+    x[run] = s.particles().x;
+    vx[run] = s.particles().vx;
+    dissipated[run] = s.dissipated_energy();
+    builds[run] = s.neighbor_list().builds();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_GT(builds[0], 3u);
+  EXPECT_EQ(builds[0], builds[1]);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(vx[0], vx[1]);
+  EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
+}
+
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
 // per-thread sums to the last bit; with it on, only the trajectory is promised bit for bit. At
 // kBalancedParticles, where the balance would otherwise move the cut.
