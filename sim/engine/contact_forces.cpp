@@ -364,10 +364,9 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 void EntryRows::update(const NeighborList& list, int threads) {
   if (revision == list.revision() && row.size() == list.j.size()) return;
   row.resize(list.j.size());
-  const std::size_t n = list.rows();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const auto [begin, end] = this_threads_share(n);
+    const auto [begin, end] = this_threads_entries(list.start);
     for (std::size_t i = begin; i < end; ++i)
       std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
   }

@@ -36,7 +36,8 @@ void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::
 // rows are then joined in order into row_j, and row_start made offsets.
 template <class Fill>
 void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std::uint32_t>>& thread_rows,
-                     std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill) {
+                     std::vector<std::uint32_t>& row_start, std::vector<std::uint32_t>& row_j, Fill fill,
+                     const std::vector<std::uint32_t>* weights = nullptr) {
   const int threads = one_thread ? 1 : threads_for_particles(n);
   thread_rows.resize(threads);
   TeamBarrier barrier;  // libgomp's costs a system call (team_barrier.hpp); a dilute state rebuilds often
@@ -44,7 +45,7 @@ void rows_by_threads(std::size_t n, bool one_thread, std::vector<std::vector<std
   {
     // the team OpenMP gave (it may be smaller than asked for), not the number asked for
     const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const auto [begin, end] = this_threads_share(n);
+    const auto [begin, end] = weights ? this_threads_entries(*weights) : this_threads_share(n);
     std::vector<std::uint32_t>& mine = thread_rows[t];
     fill(begin, end, mine);
     barrier.wait(static_cast<int>(team));
@@ -70,6 +71,17 @@ int threads_for_particles(std::size_t particles) {
 std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n) {
   const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads();
   return {n * t / team, n * (t + 1) / team};
+}
+
+std::pair<std::size_t, std::size_t> this_threads_entries(const std::vector<std::uint32_t>& start) {
+  if (start.empty()) return {0, 0};
+  const std::size_t t = omp_get_thread_num(), team = omp_get_num_threads(), n = start.size() - 1;
+  auto cut = [&](std::size_t part) {
+    if (part == 0) return std::size_t{0};
+    if (part >= team) return n;
+    return first_row_at_share(start, static_cast<double>(part) / static_cast<double>(team));
+  };
+  return {cut(t), cut(t + 1)};
 }
 
 void NeighborList::mark_changed() { revision_ = ++last_revision; }
@@ -183,7 +195,7 @@ void NeighborList::filter_candidates(const Particles& p, const PeriodicCube& box
     }
     out.resize(m);
   };
-  rows_by_threads(n, one_thread_, thread_rows_, start, j, fill);
+  rows_by_threads(n, one_thread_, thread_rows_, start, j, fill, &candidate_start_);
 }
 
 void NeighborList::collect_candidates(const Particles& p, const PeriodicCube& box, double skin,
@@ -342,7 +354,7 @@ void NeighborList::transfer_history() {
   const int threads = one_thread_ ? 1 : threads_for_particles(n);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const auto [begin, end] = this_threads_share(n);
+    const auto [begin, end] = this_threads_entries(start);
     const std::uint32_t e0 = start[begin], e1 = start[end];
     std::fill(delta_max.begin() + e0, delta_max.begin() + e1, 0.0);
     if (with_spring_) {

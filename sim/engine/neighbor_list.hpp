@@ -25,6 +25,9 @@ int threads_for_particles(std::size_t particles);
 // Inside a parallel region: the calling thread's equal share [begin, end) of n consecutive
 // items (rows, particles), by its number in the team OpenMP gave.
 std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n);
+// The same for the rows of a CSR list (`start`: rows + 1 row starts), cut for equal shares of
+// its entries: the first rows are longer (pairs across the periodic boundary are theirs).
+std::pair<std::size_t, std::size_t> this_threads_entries(const std::vector<std::uint32_t>& start);
 
 // Where rows of a CSR list (`start`: rows + 1 row starts) are cut for a share of its entries:
 // the first row whose entries before it reach `fraction` of all (the row count if none). The

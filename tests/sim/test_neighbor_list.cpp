@@ -112,3 +112,25 @@ TEST(NeighborList, HistoryFollowsItsPairThroughARebuild) {
   EXPECT_GT(kept, 1000u);
   EXPECT_GT(fresh, 10u);
 }
+
+// The rows each thread takes for an equal share of a list's entries: together every row once,
+// in order, and each thread within a row's length of its share. Rows 10x longer at the start,
+// as pairs across the periodic boundary make the first rows longer.
+TEST(NeighborList, EachThreadTakesConsecutiveRowsForAnEqualShareOfTheEntries) {
+  const std::size_t n = 1000;
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (std::size_t a = 0; a < n; ++a) start[a + 1] = start[a] + (a < 100 ? 30 : 3);
+  for (int team : {1, 2, 3}) {
+    std::vector<std::pair<std::size_t, std::size_t>> rows(team);
+#pragma omp parallel num_threads(team)
+    rows[omp_get_thread_num()] = this_threads_entries(start);
+    SCOPED_TRACE(team);
+    EXPECT_EQ(rows.front().first, 0u);
+    EXPECT_EQ(rows.back().second, n);
+    for (int t = 0; t < team; ++t) {
+      if (t > 0) EXPECT_EQ(rows[t].first, rows[t - 1].second);
+      const double entries = start[rows[t].second] - start[rows[t].first];
+      EXPECT_NEAR(entries / start[n], 1.0 / team, 30.0 / start[n]);
+    }
+  }
+}
