@@ -96,10 +96,7 @@ double System::rotational_energy() const {
   return 0.5 * e;
 }
 
-// Steps 1-3 of the step in one pass over the particles (affine scaling, half kick, drift), which
-// also checks whether the neighbour list still holds: each particle sees the same operations in
-// the same order as in separate passes, so results are bit-identical, with one sweep of memory
-// and, with threads, one parallel region instead of four.
+// Step 1: the box shrinks or grows by its strain rate (the particles follow in the drift).
 DriftStep System::deform_box() {
   double s = 1.0;
   if (strain_rate_ != 0.0) {
@@ -116,6 +113,10 @@ DriftStep System::deform_box() {
   return drift;
 }
 
+// Steps 1-3 of the step in one pass over the particles (affine scaling, half kick, drift), which
+// also checks whether the neighbour list still holds: each particle sees the same operations in
+// the same order as in separate passes, so results are bit-identical, with one sweep of memory
+// and, with threads, one parallel region instead of four (advance_in_force_loop: none of its own).
 double System::advance_positions(const DriftStep& drift) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const NeighborList::DisplacementCheck check = list_.displacement_check(p_.size(), box_);
