@@ -16,19 +16,37 @@ namespace {
 
 std::atomic<std::uint64_t> last_revision{0};  // shared by all lists: a revision names one list's state
 
+// body(begin, end, t) on each of `threads` threads for its own particles: the rows of `rows` (a
+// list's row starts) for equal shares of its entries, as the force loop and the drift cut them,
+// or equal shares of n without a list of n rows. A thread that read the others' particles would
+// pull their lines across the vCPUs, and they would pull them back at the next drift: with the
+// vCPUs apart that cost more than the loop (twenty-third round).
+template <class Body>
+void on_own_particles(std::size_t n, int threads, const std::vector<std::uint32_t>& rows, Body body) {
+  const bool by_rows = rows.size() == n + 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const auto [begin, end] = by_rows ? this_threads_entries(rows) : this_threads_share(n);
+    body(begin, end, omp_get_thread_num());
+  }
+}
+
 // The positions as fractions of the box: what the displacement checks measure against.
 void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::vector<double>& x_ref,
-                              std::vector<double>& y_ref, std::vector<double>& z_ref) {
+                              std::vector<double>& y_ref, std::vector<double>& z_ref, int threads,
+                              const std::vector<std::uint32_t>& rows) {
   const std::size_t n = p.size();
   const double inv_L = 1.0 / box.length;
   x_ref.resize(n);
   y_ref.resize(n);
   z_ref.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    x_ref[i] = p.x[i] * inv_L;
-    y_ref[i] = p.y[i] * inv_L;
-    z_ref[i] = p.z[i] * inv_L;
-  }
+  on_own_particles(n, threads, rows, [&](std::size_t begin, std::size_t end, int) {
+    for (std::size_t i = begin; i < end; ++i) {
+      x_ref[i] = p.x[i] * inv_L;
+      y_ref[i] = p.y[i] * inv_L;
+      z_ref[i] = p.z[i] * inv_L;
+    }
+  });
 }
 
 // The rows of n particles, each thread building its share of consecutive rows: fill(begin, end,
@@ -128,10 +146,11 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   old_xi_y_.swap(xi_y);
   old_xi_z_.swap(xi_z);
   old_sliding_.swap(sliding);
+  const int threads = one_thread_ ? 1 : threads_for_particles(p.size());
   if (candidate_skin_ > skin_) {
-    if (!candidates_hold(p, box)) {
+    if (!candidates_hold(p, box, threads)) {
       collect_candidates(p, box, candidate_skin_, candidate_start_, candidate_j_);
-      keep_reference_positions(p, box, candidate_x_ref_, candidate_y_ref_, candidate_z_ref_);
+      keep_reference_positions(p, box, candidate_x_ref_, candidate_y_ref_, candidate_z_ref_, threads, old_start_);
       candidates_length_ = box.length;
       candidates_valid_ = true;
       ++cell_builds_;
@@ -142,7 +161,7 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
     ++cell_builds_;
   }
   transfer_history();
-  keep_reference_positions(p, box, x_ref_, y_ref_, z_ref_);
+  keep_reference_positions(p, box, x_ref_, y_ref_, z_ref_, threads, start);
   length_at_build_ = box.length;
   ++builds_;
   mark_changed();
@@ -151,15 +170,24 @@ void NeighborList::build(const Particles& p, const PeriodicCube& box) {
   keep_on_huge_pages(sliding);
 }
 
-bool NeighborList::candidates_hold(const Particles& p, const PeriodicCube& box) const {
+bool NeighborList::candidates_hold(const Particles& p, const PeriodicCube& box, int threads) const {
   const std::size_t n = p.size();
   if (!candidates_valid_ || candidate_start_.size() != n + 1 || candidate_x_ref_.size() != n) return false;
   // the filter must see every pair it keeps among the candidates
   const DisplacementCheck check = check_since(candidate_x_ref_, candidate_y_ref_, candidate_z_ref_,
                                               candidates_length_, candidate_skin_, skin_, box);
   if (check.rebuild_anyway) return false;
-  for (std::size_t i = 0; i < n; ++i)
-    if (check.too_far(i, p.x[i], p.y[i], p.z[i])) return false;  // also NaN
+  std::vector<std::uint8_t> far(static_cast<std::size_t>(threads), 0);  // per thread: one of its own moved too far
+  // by the list just used (build() swapped it into old_start_), as the drift cut the particles
+  on_own_particles(n, threads, old_start_, [&](std::size_t begin, std::size_t end, int t) {
+    for (std::size_t i = begin; i < end; ++i)
+      if (check.too_far(i, p.x[i], p.y[i], p.z[i])) {  // also NaN
+        far[static_cast<std::size_t>(t)] = 1;
+        break;
+      }
+  });
+  for (const std::uint8_t f : far)
+    if (f) return false;
   return true;
 }
 

@@ -107,7 +107,7 @@ class NeighborList {
                                 const PeriodicCube& box) const;
   // Whether every particle is still close enough to where it was at the candidates' build for
   // them to hold all pairs within skin_.
-  bool candidates_hold(const Particles& p, const PeriodicCube& box) const;
+  bool candidates_hold(const Particles& p, const PeriodicCube& box, int threads) const;
   // The list's rows from the candidates' rows: the cell search's test, in its arithmetic.
   void filter_candidates(const Particles& p, const PeriodicCube& box);
   void transfer_history();

@@ -225,13 +225,33 @@ std::string System::describe_particle(std::size_t i) const {
 }
 
 void System::check_finite() const {
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const double sum = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.fx[i] +
-                       p_.fy[i] + p_.fz[i];
-    if (!std::isfinite(sum))
+  const auto finite_at = [&](std::size_t i) {
+    return std::isfinite(p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.fx[i] + p_.fy[i] + p_.fz[i]);
+  };
+  const auto finite = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+      if (!finite_at(i)) return false;
+    return true;
+  };
+  if (threaded_) {
+    // Each thread its own particles, as it drifts them: reading the others' would pull their
+    // lines across the vCPUs at every rebuild (docs/performance.md, twenty-third round).
+    bool all_finite = true;
+    const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel reduction(&& : all_finite)
+    {
+      const auto [begin, end] = thread_share(list_, workspace_.split, n);
+      all_finite = finite(static_cast<std::size_t>(begin), static_cast<std::size_t>(end));
+    }
+    if (all_finite) return;
+  } else if (finite(0, p_.size())) {
+    return;
+  }
+  // Something is not finite: find the first, and say where.
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (!finite_at(i))
       throw NumericalError(fmt::format("non-finite state at step {} (time {}): {}", step_, time_,
                                        describe_particle(i)));
-  }
 }
 
 void System::sort_particles() {

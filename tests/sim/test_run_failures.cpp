@@ -6,6 +6,8 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <omp.h>
+#include <string>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -35,6 +37,31 @@ TEST(RunFailures, ANanStopsTheRunNamingTheStepTheParticleAndItsContacts) {
     EXPECT_NE(m.find("step 1"), std::string::npos) << m;
     EXPECT_NE(m.find("particle id 18"), std::string::npos) << m;
   }
+}
+
+// On threads each thread checks its own particles (the drift's): a NaN in the last thread's
+// part stops the run as well, naming that particle.
+TEST(RunFailures, ANanOnTheSecondThreadsParticlesStopsTheRunToo) {
+  ParticleSpec spec;
+  spec.count = 2500;  // from kThreadedParticles
+  spec.initial_volume_fraction = 0.5;
+  InitialState init = random_packing(spec, true);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  System s(std::move(init.particles), init.box_length, ContactParams{}, 0.0037, 0.3, 40);
+  s.set_adaptive_threads(false);  // every step on the threads
+  for (int i = 0; i < 5; ++i) s.step();
+  const std::size_t last = s.particles().size() - 1;
+  const std::string id = "particle id " + std::to_string(s.particles().id[last]) + " ";
+  s.particles().vx[last] = std::nan("");
+  std::string message;
+  try {
+    for (int i = 0; i < 10; ++i) s.step();
+  } catch (const NumericalError& e) {
+    message = e.what();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_NE(message.find(id), std::string::npos) << message;
 }
 
 TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) {
