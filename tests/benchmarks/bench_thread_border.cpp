@@ -1,6 +1,7 @@
 // What a step on two OpenMP threads pays the machine beyond its work (docs/performance.md,
-// nineteenth round): the step's synchronisation alone (the drift's parallel region, the force
-// loop's region and its one barrier), and the border's cache lines on top. In the force loop at
+// nineteenth round): the step's synchronisation alone (until the twenty-third round the drift's
+// parallel region, the force loop's region and its one barrier; SynchronisationOfAStep still
+// times those), and the border's cache lines on top. In the force loop at
 // N = 5000 the second thread's ~590 border particles fill ~75 lines in each of 15 arrays
 // (positions, velocities, spins read by the first thread; forces and torques added to by both);
 // the second thread writes them, the first reads them, every step. Run on 2 threads pinned
@@ -10,6 +11,8 @@
 
 #include <cstddef>
 #include <vector>
+
+#include "sim/engine/team_barrier.hpp"
 
 namespace {
 
@@ -53,7 +56,41 @@ void BorderLinesEachStep(benchmark::State& state) {
   state.counters["lines_per_step"] = static_cast<double>(lines * kArrays);
 }
 
+// The pieces (twenty-third round): an empty libgomp region, a libgomp barrier, and TeamBarrier
+// (team_barrier.hpp), the barrier the force loop meets since. libgomp's make a futex_wake system
+// call each, ~1 us on these VMs; TeamBarrier spins on one line.
+void EmptyRegion(benchmark::State& state) {
+  for (auto _ : state) {
+#pragma omp parallel
+    { benchmark::ClobberMemory(); }
+  }
+}
+
+constexpr int kBarriersPerIteration = 100;
+
+void LibgompBarrier(benchmark::State& state) {
+  for (auto _ : state) {
+#pragma omp parallel
+    for (int b = 0; b < kBarriersPerIteration; ++b) {
+#pragma omp barrier
+    }
+  }
+  state.counters["barriers"] = kBarriersPerIteration;
+}
+
+void SpinningTeamBarrier(benchmark::State& state) {
+  mm::sim::TeamBarrier barrier;
+  for (auto _ : state) {
+#pragma omp parallel
+    for (int b = 0; b < kBarriersPerIteration; ++b) barrier.wait(omp_get_num_threads());
+  }
+  state.counters["barriers"] = kBarriersPerIteration;
+}
+
 BENCHMARK(SynchronisationOfAStep)->UseRealTime();
+BENCHMARK(EmptyRegion)->UseRealTime();
+BENCHMARK(LibgompBarrier)->UseRealTime();
+BENCHMARK(SpinningTeamBarrier)->UseRealTime();
 BENCHMARK(BorderLinesEachStep)->Arg(0)->Arg(75)->Arg(150)->Arg(300)->UseRealTime();
 
 }  // namespace
