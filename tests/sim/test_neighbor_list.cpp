@@ -128,7 +128,9 @@ TEST(NeighborList, EachThreadTakesConsecutiveRowsForAnEqualShareOfTheEntries) {
     EXPECT_EQ(rows.front().first, 0u);
     EXPECT_EQ(rows.back().second, n);
     for (int t = 0; t < team; ++t) {
-      if (t > 0) EXPECT_EQ(rows[t].first, rows[t - 1].second);
+      if (t > 0) {
+        EXPECT_EQ(rows[t].first, rows[t - 1].second);
+      }
       const double entries = start[rows[t].second] - start[rows[t].first];
       EXPECT_NEAR(entries / start[n], 1.0 / team, 30.0 / start[n]);
     }
