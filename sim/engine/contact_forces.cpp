@@ -237,17 +237,18 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
                                                      pairs);
   };
   // The whole evaluation on the calling thread: one thread, or a team smaller than the split.
+  // False, and no contact added, when drift_first moved a particle too far for the list.
   auto on_one_thread = [&]() {
+    if (o.drift_first && o.drift_first->drift(0, static_cast<std::int64_t>(n), 0)) return false;
     if (!o.drag_started && !o.drift_first) damping = start_with_background_damping(p, params, o.dt);
     const ForceTarget out{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(),
                           p.tz.data(), o.contact_count ? o.contact_count->data() : nullptr};
     rows(0, n, out, 0, o.records, o.pairs);
+    return true;
   };
   bool outdated = false;  // drift_first moved a particle too far for the list
   if (threads == 1) {
-    if (o.drift_first && o.drift_first->drift(0, static_cast<std::int64_t>(n), 0)) outdated = true;
-    else on_one_thread();
-    if (o.drift_first && !outdated) damping = o.drift_first->drag_energy();
+    outdated = !on_one_thread();
   } else {
     // Each particle's contributions arrive in list order whatever the thread count
     // (thread_split.hpp): the forces are those of one thread, bit for bit.
@@ -279,10 +280,7 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
       if (omp_get_num_threads() != threads) {
         // OpenMP gave fewer threads than the split was made for: one of them does it all
         // (its damping_power stays zero: `damping` has the energy).
-        if (t == 0) {
-          if (o.drift_first && o.drift_first->drift(0, static_cast<std::int64_t>(n), 0)) outdated = true;
-          else on_one_thread();
-        }
+        if (t == 0) outdated = !on_one_thread();
       } else {
         const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
         if (o.drift_first) {
@@ -329,7 +327,6 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         }
       }
     }
-    if (o.drift_first && !outdated) damping = o.drift_first->drag_energy();
     for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
@@ -344,6 +341,8 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     none.list_outdated = true;
     return none;
   }
+  // the drag the drift started (the loops above added nothing to `damping` then)
+  if (o.drift_first) damping = o.drift_first->drag_energy();
   ForceSums total;
   double trace = 0.0;
   for (const ThreadSums& s : sums) {
