@@ -31,6 +31,8 @@ struct DriftStep {
 // gamma_b v2 + gamma_br w2).
 struct DragSums {
   double v2 = 0.0, w2 = 0.0;
+  // the energy the drag dissipates in the step
+  double dissipated(const DriftStep& step) const { return (step.gamma_b * v2 + step.gamma_br * w2) * step.dt; }
 };
 
 // For particles [begin, end): x *= scale, then the half kick v += (dt/2) f/m (and omega; with

@@ -123,7 +123,6 @@ double System::advance_positions(const DriftStep& drift) {
   // No list yet (or the box shrank past the skin): rebuilt anyway, nothing to check against.
   const NeighborList::DisplacementCheck* against = check.rebuild_anyway ? nullptr : &check;
   const IntegratorArrays arrays(p_);
-  const double gb = drift.gamma_b, gbr = drift.gamma_br;
   bool moved_far = check.rebuild_anyway;
   double v2 = 0.0, w2 = 0.0;
   if (threaded_) {
@@ -144,7 +143,7 @@ double System::advance_positions(const DriftStep& drift) {
     w2 = drag.w2;
   }
   rebuild_due_ = moved_far;
-  return (gb * v2 + gbr * w2) * dt_;
+  return DragSums{v2, w2}.dissipated(drift);
 }
 
 bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
@@ -164,12 +163,12 @@ bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::ve
   };
   first.drag_energy = [&] {
     // in thread order from zero, as advance_positions' reduction adds two threads' sums
-    double v2 = 0.0, w2 = 0.0;
+    DragSums all;
     for (const DragSums& d : drag_sums_) {
-      v2 += d.v2;
-      w2 += d.w2;
+      all.v2 += d.v2;
+      all.w2 += d.w2;
     }
-    return (drift.gamma_b * v2 + drift.gamma_br * w2) * dt_;
+    return all.dissipated(drift);
   };
   evaluate_forces(measure, records, pairs, std::nullopt, false, &first);
   return true;
