@@ -363,12 +363,10 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
 void EntryRows::update(const NeighborList& list, int threads) {
   if (revision == list.revision() && row.size() == list.j.size()) return;
   row.resize(list.j.size());
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
-    const auto [begin, end] = this_threads_entries(list.start);
+  on_own_particles(list.rows(), threads, list.start, [&](std::size_t begin, std::size_t end, int) {
     for (std::size_t i = begin; i < end; ++i)
       std::fill(row.begin() + list.start[i], row.begin() + list.start[i + 1], static_cast<std::uint32_t>(i));
-  }
+  });
   revision = list.revision();
 }
 

@@ -16,21 +16,6 @@ namespace {
 
 std::atomic<std::uint64_t> last_revision{0};  // shared by all lists: a revision names one list's state
 
-// body(begin, end, t) on each of `threads` threads for its own particles: the rows of `rows` (a
-// list's row starts) for equal shares of its entries, as the force loop and the drift cut them,
-// or equal shares of n without a list of n rows. A thread that read the others' particles would
-// pull their lines across the vCPUs, and they would pull them back at the next drift: with the
-// vCPUs apart that cost more than the loop (twenty-third round).
-template <class Body>
-void on_own_particles(std::size_t n, int threads, const std::vector<std::uint32_t>& rows, Body body) {
-  const bool by_rows = rows.size() == n + 1;
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
-    const auto [begin, end] = by_rows ? this_threads_entries(rows) : this_threads_share(n);
-    body(begin, end, omp_get_thread_num());
-  }
-}
-
 // The positions as fractions of the box: what the displacement checks measure against.
 void keep_reference_positions(const Particles& p, const PeriodicCube& box, std::vector<double>& x_ref,
                               std::vector<double>& y_ref, std::vector<double>& z_ref, int threads,
@@ -380,9 +365,7 @@ void NeighborList::transfer_history() {
   }
   const bool transfer = old_start_.size() == start.size();  // not at the first build, nor after N changed
   const int threads = one_thread_ ? 1 : threads_for_particles(n);
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
-    const auto [begin, end] = this_threads_entries(start);
+  on_own_particles(n, threads, start, [&](std::size_t begin, std::size_t end, int) {
     const std::uint32_t e0 = start[begin], e1 = start[end];
     std::fill(delta_max.begin() + e0, delta_max.begin() + e1, 0.0);
     if (with_spring_) {
@@ -406,7 +389,7 @@ void NeighborList::transfer_history() {
         ++ko;
       }
     }
-  }
+  });
 }
 
 void NeighborList::renumber(const std::vector<std::uint32_t>& order) {

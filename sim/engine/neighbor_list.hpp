@@ -8,6 +8,7 @@
 // each, its distance is >= (a_i + a_j + skin) s - 2 d_max, which must stay >= a_i + a_j.
 
 #include <cstdint>
+#include <omp.h>
 #include <utility>
 #include <vector>
 
@@ -28,6 +29,20 @@ std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n);
 // The same for the rows of a CSR list (`start`: rows + 1 row starts), cut for equal shares of
 // its entries: the first rows are longer (pairs across the periodic boundary are theirs).
 std::pair<std::size_t, std::size_t> this_threads_entries(const std::vector<std::uint32_t>& start);
+// body(begin, end, t) on each of `threads` threads (one: no region) for its own particles: the
+// rows of `rows` (a list's row starts) for equal shares of its entries, as the force loop and
+// the drift cut them, or equal shares of n without a list of n rows. A thread that read the
+// others' particles would pull their lines across the vCPUs, and they would pull them back at
+// the next drift: with the vCPUs apart that cost more than the loop (twenty-third round).
+template <class Body>
+void on_own_particles(std::size_t n, int threads, const std::vector<std::uint32_t>& rows, Body body) {
+  const bool by_rows = rows.size() == n + 1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const auto [begin, end] = by_rows ? this_threads_entries(rows) : this_threads_share(n);
+    body(begin, end, omp_get_thread_num());
+  }
+}
 
 // Where rows of a CSR list (`start`: rows + 1 row starts) are cut for a share of its entries:
 // the first row whose entries before it reach `fraction` of all (the row count if none). The
