@@ -18,7 +18,7 @@ struct RunCommandOptions {
 };
 
 // One thread unless asked: a second OpenMP thread pays only where the host gives it a core of its
-// own and places it well (1.17-1.67 x on the benchmark scene, twenty-second round); the run then
+// own and places it well (1.20-1.74 x on the benchmark scene, twenty-third round); the run then
 // times threads against one thread and keeps the faster (docs/performance.md).
 void choose_threads(int requested) {
   if (requested > 0) omp_set_num_threads(requested);
