@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <omp.h>
+#include <stdexcept>
 
 #include "sim/contact/luding_normal.hpp"
 #include "sim/contact/tangential_spring.hpp"
@@ -210,13 +211,58 @@ double start_with_background_damping(Particles& p, const ContactParams& params, 
   return (gb * v2 + gbr * w2) * dt;
 }
 
+// TeamSteps' loop: several evaluations in one parallel region. Thread 0 runs the caller's step
+// between them while the others wait at the barrier: two TeamBarriers a step (~0.2-0.4 us)
+// where a region's start and end made a system call each (~2.5 us, team_barrier.hpp).
+template <class Start, class Prepare, class Part, class OneThread, class Gather, class Total>
+void team_steps(const TeamSteps& steps, int threads, TeamBarrier& barrier, const Start& start,
+                const Prepare& prepare, const Part& part, const OneThread& on_one_thread, bool& outdated,
+                const Gather& gather, const Total& total) {
+  bool go = true;  // written by thread 0 only, read by all after a barrier
+  const auto next = [&] {
+    go = steps.begin();
+    if (!go) return;
+    start();
+    if (threads > 1) prepare();
+  };
+  const auto close = [&] {
+    if (threads > 1) gather();
+    go = steps.end(total());
+  };
+  if (threads == 1) {
+    for (next(); go; next()) {
+      outdated = !on_one_thread();
+      close();
+      if (!go) break;
+    }
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    // OpenMP gave fewer threads than the split was made for: thread 0 does it all, as force_loop
+    const bool full = omp_get_num_threads() == threads;
+    if (full || t == 0)
+      for (;;) {
+        if (t == 0 && go) next();
+        if (full) barrier.wait(threads);
+        if (!go) break;
+        if (full) part(t);
+        else outdated = !on_one_thread();
+        if (full) barrier.wait(threads);  // every thread's adds and sums are in
+        if (t == 0) close();
+      }
+  }
+}
+
 template <bool Friction, bool Plastic, bool Measure, bool Budget>
 ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
-                     const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws) {
+                     const ContactParams& params, const ForceLoopOptions& o, ForceWorkspace& ws,
+                     const TeamSteps* steps = nullptr) {
   const std::size_t n = p.size();
   const int threads = o.one_thread ? 1 : force_loop_threads(list, n);
   // energy the background damping dissipates in this step (known already if the drift started it)
-  double damping = o.drag_started.value_or(0.0);
+  double damping = 0.0;
   if (o.contact_count) o.contact_count->assign(n, 0);
   if (o.records) o.records->clear();
   if (o.pairs) o.pairs->clear();
@@ -247,9 +293,25 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     return true;
   };
   bool outdated = false;  // drift_first moved a particle too far for the list
-  if (threads == 1) {
-    outdated = !on_one_thread();
-  } else {
+  // What each evaluation starts from (TeamSteps runs several).
+  auto start_evaluation = [&] {
+    damping = o.drag_started.value_or(0.0);
+    for (ThreadSums& s : sums) s = ThreadSums{};
+    outdated = false;
+  };
+  const int arrays = Friction ? 6 : 3;
+  const double gb = params.gamma_b(), gbr = params.gamma_br();
+  double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
+                              Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
+                              Friction ? p.tz.data() : nullptr};
+  const double* const velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
+                                     Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
+                                     Friction ? p.wz.data() : nullptr};
+  const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
+  std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
+  const ForceTarget direct{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
+  // Before the threads' evaluation, on one thread.
+  auto prepare_threads = [&] {
     // Each particle's contributions arrive in list order whatever the thread count
     // (thread_split.hpp): the forces are those of one thread, bit for bit.
     ws.split.update(list, threads);
@@ -262,71 +324,55 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
     ws.deferred.resize(threads);
     for (auto& d : ws.deferred) d.clear();
     ws.moved_far.assign(threads, 0);
-    const int arrays = Friction ? 6 : 3;
-    const double gb = params.gamma_b(), gbr = params.gamma_br();
-    double* const targets[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
-                                Friction ? p.tx.data() : nullptr, Friction ? p.ty.data() : nullptr,
-                                Friction ? p.tz.data() : nullptr};
-    const double* const velocity[6] = {p.vx.data(), p.vy.data(), p.vz.data(),
-                                       Friction ? p.wx.data() : nullptr, Friction ? p.wy.data() : nullptr,
-                                       Friction ? p.wz.data() : nullptr};
-    const double drag[6] = {gb, gb, gb, gbr, gbr, gbr};
-    std::vector<double>& damping_power = ws.damping_power;  // sum gamma v^2 of each thread's share
     damping_power.assign(threads, 0.0);
-    const ForceTarget direct{targets[0], targets[1], targets[2], targets[3], targets[4], targets[5], nullptr};
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      if (omp_get_num_threads() != threads) {
-        // OpenMP gave fewer threads than the split was made for: one of them does it all
-        // (its damping_power stays zero: `damping` has the energy).
-        if (t == 0) outdated = !on_one_thread();
-      } else {
-        const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
-        if (o.drift_first) {
-          ws.moved_far[t] = o.drift_first->drift(static_cast<std::int64_t>(row_begin),
-                                                 static_cast<std::int64_t>(row_end), t);
-          ws.barrier.wait(threads);  // every particle drifted; every thread's answer known
-        }
-        bool far_somewhere = false;  // each thread reads the same answers: all go on or none
-        for (const std::uint8_t far : ws.moved_far)
-          if (far) far_somewhere = true;
-        if (t == 0) outdated = far_somewhere;
-        if (!far_somewhere) {
-          // The particles this thread adds to first start at the drag, as with one thread, unless
-          // the drift has started every particle already (drag_started, System::advance_positions).
-          double power = 0.0;
-          if (!o.drag_started && !o.drift_first)
-            for (const auto& [b, e] : ws.split.first_runs[t])
-              for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
-          damping_power[t] = power;
-          ForceTarget out = direct;
-          out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
-          out.first = ws.split.first.data();
-          out.thread = static_cast<std::uint16_t>(t);
-          out.deferred = &ws.deferred[t];
-          const bool timed = ws.split.balances(n);
-          const double started = timed ? omp_get_wtime() : 0.0;
-          rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
-          if (timed) ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
-          ws.barrier.wait(threads);
-          // Deferred contributions, thread after thread: thread u's go to particles of threads
-          // below it, which are done now, and of u itself; the last thread's only to its own.
-          for (int u = 1; u < threads; ++u) {
-            if (t == u) add_deferred<Friction>(ws.deferred[u], out);
-            if (u + 1 < threads) ws.barrier.wait(threads);
-          }
-          // This thread's particles are complete: no higher thread adds to them (j > i).
-          const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
-          if (o.contact_count)
-            for (std::int64_t i = begin; i < end; ++i) {
-              std::uint32_t c = 0;
-              for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
-              (*o.contact_count)[i] = c;
-            }
-        }
-      }
+  };
+  // Thread t's part of the evaluation, in a team of `threads`.
+  auto threads_part = [&](int t) {
+    const std::size_t row_begin = ws.split.rows_at[t], row_end = ws.split.rows_at[t + 1];
+    if (o.drift_first) {
+      ws.moved_far[t] = o.drift_first->drift(static_cast<std::int64_t>(row_begin),
+                                             static_cast<std::int64_t>(row_end), t);
+      ws.barrier.wait(threads);  // every particle drifted; every thread's answer known
     }
+    bool far_somewhere = false;  // each thread reads the same answers: all go on or none
+    for (const std::uint8_t far : ws.moved_far)
+      if (far) far_somewhere = true;
+    if (t == 0) outdated = far_somewhere;
+    if (far_somewhere) return;
+    // The particles this thread adds to first start at the drag, as with one thread, unless
+    // the drift has started every particle already (drag_started, System::advance_positions).
+    double power = 0.0;
+    if (!o.drag_started && !o.drift_first)
+      for (const auto& [b, e] : ws.split.first_runs[t])
+        for (int a = 0; a < arrays; ++a) power += drag[a] * start_with_drag(targets[a], velocity[a], drag[a], b, e);
+    damping_power[t] = power;
+    ForceTarget out = direct;
+    out.count = o.contact_count ? ws.counts.data() + static_cast<std::size_t>(t) * n : nullptr;
+    out.first = ws.split.first.data();
+    out.thread = static_cast<std::uint16_t>(t);
+    out.deferred = &ws.deferred[t];
+    const bool timed = ws.split.balances(n);
+    const double started = timed ? omp_get_wtime() : 0.0;
+    rows(row_begin, row_end, out, t, o.records ? &ws.records[t] : nullptr, o.pairs ? &ws.pairs[t] : nullptr);
+    if (timed) ws.split.record(t, omp_get_wtime() - started, list.start[row_end] - list.start[row_begin]);
+    ws.barrier.wait(threads);
+    // Deferred contributions, thread after thread: thread u's go to particles of threads
+    // below it, which are done now, and of u itself; the last thread's only to its own.
+    for (int u = 1; u < threads; ++u) {
+      if (t == u) add_deferred<Friction>(ws.deferred[u], out);
+      if (u + 1 < threads) ws.barrier.wait(threads);
+    }
+    // This thread's particles are complete: no higher thread adds to them (j > i).
+    const std::int64_t begin = static_cast<std::int64_t>(row_begin), end = static_cast<std::int64_t>(row_end);
+    if (o.contact_count)
+      for (std::int64_t i = begin; i < end; ++i) {
+        std::uint32_t c = 0;
+        for (int u = 0; u < threads; ++u) c += ws.counts[static_cast<std::size_t>(u) * n + i];
+        (*o.contact_count)[i] = c;
+      }
+  };
+  // After the threads' evaluation, on one thread.
+  auto gather_threads = [&] {
     for (double power : damping_power) damping += power * o.dt;  // zeros if the drift started the drag
     if (o.records)
       for (int t = 0; t < threads; ++t) o.records->insert(o.records->end(), ws.records[t].begin(), ws.records[t].end());
@@ -335,27 +381,51 @@ ForceSums force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
         o.pairs->i.insert(o.pairs->i.end(), ws.pairs[t].i.begin(), ws.pairs[t].i.end());
         o.pairs->j.insert(o.pairs->j.end(), ws.pairs[t].j.begin(), ws.pairs[t].j.end());
       }
+  };
+  // The evaluation's sums, once all its contacts are added.
+  auto total_sums = [&]() {
+    if (outdated) {
+      ForceSums none;
+      none.list_outdated = true;
+      return none;
+    }
+    // the drag the drift started (the loops above added nothing to `damping` then)
+    if (o.drift_first) damping = o.drift_first->drag_energy();
+    ForceSums total;
+    double trace = 0.0;
+    for (const ThreadSums& s : sums) {
+      total.virial += s.virial;
+      trace += s.virial_trace;
+      total.contacts += s.contacts;
+      total.elastic_energy += s.elastic_energy;
+      total.dissipation += s.dissipation;
+      total.viscous_virial += s.viscous_virial;
+    }
+    if (!o.full_virial) total.virial.diagonal().setConstant(trace / 3.0);
+    total.dissipation += damping;
+    return total;
+  };
+
+  if (steps) {
+    team_steps(*steps, threads, ws.barrier, start_evaluation, prepare_threads, threads_part, on_one_thread,
+               outdated, gather_threads, total_sums);
+    return ForceSums{};
   }
-  if (outdated) {
-    ForceSums none;
-    none.list_outdated = true;
-    return none;
+  start_evaluation();
+  if (threads == 1) {
+    outdated = !on_one_thread();
+    return total_sums();
   }
-  // the drag the drift started (the loops above added nothing to `damping` then)
-  if (o.drift_first) damping = o.drift_first->drag_energy();
-  ForceSums total;
-  double trace = 0.0;
-  for (const ThreadSums& s : sums) {
-    total.virial += s.virial;
-    trace += s.virial_trace;
-    total.contacts += s.contacts;
-    total.elastic_energy += s.elastic_energy;
-    total.dissipation += s.dissipation;
-    total.viscous_virial += s.viscous_virial;
+  prepare_threads();
+#pragma omp parallel num_threads(threads)
+  {
+    // OpenMP gave fewer threads than the split was made for: one of them does it all (its
+    // damping_power stays zero: `damping` has the energy).
+    if (omp_get_num_threads() == threads) threads_part(omp_get_thread_num());
+    else if (omp_get_thread_num() == 0) outdated = !on_one_thread();
   }
-  if (!o.full_virial) total.virial.diagonal().setConstant(trace / 3.0);
-  total.dissipation += damping;
-  return total;
+  gather_threads();
+  return total_sums();
 }
 
 }  // namespace
@@ -378,25 +448,45 @@ int force_loop_threads(const NeighborList& list, std::size_t particles) {
   return force_loop_threadable(list, particles) ? threads_for_particles(particles) : 1;
 }
 
-ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
-                         const ContactParams& params, const ForceLoopOptions& options,
-                         ForceWorkspace& workspace) {
+namespace {
+
+bool measures(const ForceLoopOptions& o) {
+  return o.full_virial || o.elastic_energy || o.contact_count || o.records || o.pairs;
+}
+
+ForceSums dispatch_force_loop(Particles& p, NeighborList& list, const PeriodicCube& box,
+                              const ContactParams& params, const ForceLoopOptions& options,
+                              ForceWorkspace& workspace, const TeamSteps* steps) {
   const bool plastic = params.plastic();
   const bool friction = params.frictional();
-  const bool measure = options.full_virial || options.elastic_energy || options.contact_count || options.records ||
-                       options.pairs;
+  const bool measure = measures(options);
   ForceSums sums;
   // Measuring steps are rare: they always count the budget, other steps only when asked.
   auto run = [&]<bool Friction, bool Plastic>() {
-    if (measure) return force_loop<Friction, Plastic, true, true>(p, list, box, params, options, workspace);
-    if (options.energy_budget) return force_loop<Friction, Plastic, false, true>(p, list, box, params, options, workspace);
-    return force_loop<Friction, Plastic, false, false>(p, list, box, params, options, workspace);
+    if (measure) return force_loop<Friction, Plastic, true, true>(p, list, box, params, options, workspace, steps);
+    if (options.energy_budget)
+      return force_loop<Friction, Plastic, false, true>(p, list, box, params, options, workspace, steps);
+    return force_loop<Friction, Plastic, false, false>(p, list, box, params, options, workspace, steps);
   };
   if (friction && plastic) sums = run.template operator()<true, true>();
   else if (friction) sums = run.template operator()<true, false>();
   else if (plastic) sums = run.template operator()<false, true>();
   else sums = run.template operator()<false, false>();
   return sums;
+}
+
+}  // namespace
+
+ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& box,
+                         const ContactParams& params, const ForceLoopOptions& options,
+                         ForceWorkspace& workspace) {
+  return dispatch_force_loop(p, list, box, params, options, workspace, nullptr);
+}
+
+void compute_forces_steps(Particles& p, NeighborList& list, const PeriodicCube& box, const ContactParams& params,
+                          const ForceLoopOptions& options, ForceWorkspace& workspace, const TeamSteps& steps) {
+  if (measures(options)) throw std::logic_error("compute_forces_steps: a measuring evaluation runs alone");
+  dispatch_force_loop(p, list, box, params, options, workspace, &steps);
 }
 
 }  // namespace mm::sim

@@ -147,4 +147,18 @@ ForceSums compute_forces(Particles& p, NeighborList& list, const PeriodicCube& b
                          const ContactParams& params, const ForceLoopOptions& options,
                          ForceWorkspace& workspace);
 
+// Several unmeasured evaluations in one parallel region, each after the caller's own part of
+// its step (System::steps). libgomp's region costs ~2.5 us a step on these VMs (a futex system
+// call at its start and at its end, team_barrier.hpp), two TeamBarriers ~0.2-0.4 us. Both
+// functions run on thread 0 while the rest of the team waits.
+struct TeamSteps {
+  std::function<bool()> begin;                // before an evaluation: false ends the steps there
+  std::function<bool(const ForceSums&)> end;  // after it, with its sums: false ends them
+};
+
+// compute_forces again and again, as `steps` says, with the same options (which measure
+// nothing). Each evaluation's forces and sums are those compute_forces gives, bit for bit.
+void compute_forces_steps(Particles& p, NeighborList& list, const PeriodicCube& box, const ContactParams& params,
+                          const ForceLoopOptions& options, ForceWorkspace& workspace, const TeamSteps& steps);
+
 }  // namespace mm::sim

@@ -1,5 +1,6 @@
 #include "sim/engine/scene_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -25,6 +26,9 @@ namespace mm::sim {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// particle-steps in a run of plain steps (System::steps): ~0.1 s at ~50 ns a particle-step
+constexpr std::int64_t kRunParticleSteps = 2'000'000;
 
 // SIGINT/SIGTERM ask the run to stop after the current step; the run then writes what it has.
 volatile std::sig_atomic_t stop_requested = 0;
@@ -320,6 +324,10 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const std::int64_t obs_every = scene.output.observables_every;
   const std::int64_t snap_every = scene.output.snapshots_every;
   const std::int64_t checkpoint_every = scene.output.checkpoint_every;
+  // Runs of plain steps (System::steps) last ~0.1 s at most, so that the progress line and a
+  // stop request (SIGINT, SIGTERM) are seen as often as before.
+  const std::int64_t max_run =
+      std::clamp<std::int64_t>(kRunParticleSteps / std::max<std::int64_t>(1, static_cast<std::int64_t>(system.particle_count())), 1, 1000);
   for (std::size_t ph = at.phase; ph < scene.protocol.size() && !interrupted; ++ph) {
     const Phase& phase = scene.protocol[ph];
     // A phase under way goes on with its plan; a new one plans from the state, as in a fresh run.
@@ -334,13 +342,28 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     const std::int64_t phase_steps_before = steps_done;
     const std::size_t phase_builds_before = system.neighbor_list().builds();
     for (std::int64_t k = under_way ? at.k : 1; k <= plan.steps; ++k) {
-      const std::int64_t global = system.step_count() + 1;
+      std::int64_t global = system.step_count() + 1;
       const bool last = k == plan.steps;
       const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
       const bool obs = global % obs_every == 0 || last || snap;
-      if (obs) measured_step(snap);  // pairs at every row: rattler-corrected C
-      else system.step();
-      ++steps_done;
+      if (obs) {
+        measured_step(snap);  // pairs at every row: rattler-corrected C
+        ++steps_done;
+      } else {
+        // This step and the plain ones after it in one call (on threads, one parallel region):
+        // up to a step that measures (not in the run) or one after which the loop may write a
+        // checkpoint or stop (the run's last), the phase's last step excluded.
+        const auto measures = [&](std::int64_t g) { return (snap_every > 0 && g % snap_every == 0) || g % obs_every == 0; };
+        const auto ends_run = [&](std::int64_t g) {
+          return (checkpoint_every > 0 && g % checkpoint_every == 0) || g == options.stop_at_step;
+        };
+        std::int64_t run = 1;
+        while (run < max_run && !ends_run(global + run - 1) && k + run < plan.steps && !measures(global + run)) ++run;
+        system.steps(run);
+        steps_done += run;
+        k += run - 1;
+        global += run - 1;
+      }
       if (obs) {
         const Observables o = write_observables(ph, kind);
         p_star = o.p_star;

@@ -1,6 +1,7 @@
 #include "sim/engine/system.hpp"
 
 #include <cmath>
+#include <exception>
 #include <fmt/format.h>
 #include <numbers>
 #include <omp.h>
@@ -307,25 +308,125 @@ void System::evaluate_forces(bool measure, std::vector<ContactRecord>* records, 
   if (measure && !std::isfinite(sums_.virial.sum() + sums_.elastic_energy)) check_finite();
 }
 
-void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
+System::StepStart System::start_step() {
   const std::size_t n = p_.size();
   // Threads can run the list builds, the force loop and the integrator from kThreadedParticles
   // (force_loop_threads); the timing then decides whether they do (thread_choice.hpp).
   const double entries_per_particle =
       list_.rows() == n && n > 0 ? static_cast<double>(list_.start[n]) / static_cast<double>(n) : 0.0;
-  const bool one_thread = thread_choice_.threads(threads_for_particles(n), entries_per_particle) == 1;
-  threaded_ = !one_thread && force_loop_threads(list_, n) > 1;
-  const bool timed = thread_choice_.timing();
-  const double started = timed ? omp_get_wtime() : 0.0;
-  const DriftStep drift = deform_box();
-  if (!advance_in_force_loop(drift, measure, records, pairs)) {
-    const double drag_energy = advance_positions(drift);
-    evaluate_forces(measure, records, pairs, drag_energy, one_thread);
-  }
+  StepStart s;
+  s.one_thread = thread_choice_.threads(threads_for_particles(n), entries_per_particle) == 1;
+  threaded_ = !s.one_thread && force_loop_threads(list_, n) > 1;
+  s.timed = thread_choice_.timing();
+  s.started = s.timed ? omp_get_wtime() : 0.0;
+  s.drift = deform_box();
+  return s;
+}
+
+void System::advance(const StepStart& s, bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
+  if (advance_in_force_loop(s.drift, measure, records, pairs)) return;
+  const double drag_energy = advance_positions(s.drift);
+  evaluate_forces(measure, records, pairs, drag_energy, s.one_thread);
+}
+
+void System::finish_step(const StepStart& s, bool measure) {
   kick_pending_ = true;  // step 5, left to the next drift unless the state is looked at first
   time_ += dt_;
   ++step_;
-  thread_choice_.step_done(timed ? omp_get_wtime() - started : 0.0, !measure);
+  thread_choice_.step_done(s.timed ? omp_get_wtime() - s.started : 0.0, !measure);
+}
+
+void System::step(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs) {
+  const StepStart s = start_step();
+  advance(s, measure, records, pairs);
+  finish_step(s, measure);
+}
+
+void System::steps(std::int64_t count) {
+  while (count > 0) {
+    // After a step on the threads the next ones most likely are too; the first that is not (one
+    // thread, a rebuild) ends the region, and the rest go on as step() would make them.
+    if (count > 1 && threaded_ && !rebuild_due_) {
+      count -= team_steps(count);
+    } else {
+      step();
+      --count;
+    }
+  }
+}
+
+std::int64_t System::team_steps(std::int64_t count) {
+  const std::size_t n = p_.size();
+  const IntegratorArrays arrays(p_);  // no renumbering before the region ends
+  StepStart s;
+  NeighborList::DisplacementCheck check;
+  bool under_way = false;  // s is started and not finished: the team declined it, or its drift went too far
+  bool outdated = false;
+  std::exception_ptr error;  // nothing may leave a parallel region by an exception
+  std::int64_t done = 0;
+  DriftFirst first;  // advance_in_force_loop's, for each step of the region
+  first.drift = [&](std::int64_t begin, std::int64_t end, int t) {
+    DragSums drag;
+    const bool far = drift_particles(arrays, s.drift, &check, begin, end, drag);
+    drag_sums_[static_cast<std::size_t>(t)] = drag;
+    return far;
+  };
+  first.drag_energy = [&] {
+    DragSums all;
+    for (const DragSums& d : drag_sums_) {
+      all.v2 += d.v2;
+      all.w2 += d.w2;
+    }
+    return all.dissipated(s.drift);
+  };
+  ForceLoopOptions o;
+  o.dt = dt_;
+  o.energy_budget = energy_budget_;
+  o.drift_first = &first;
+  TeamSteps team;
+  team.begin = [&] {
+    if (done == count) return false;
+    try {
+      s = start_step();
+    } catch (...) {
+      error = std::current_exception();  // a box too small: thrown before anything moved
+      return false;
+    }
+    under_way = true;
+    // advance_in_force_loop's conditions
+    if (!threaded_ || rebuild_due_) return false;
+    check = list_.displacement_check(n, box_);
+    if (check.rebuild_anyway) return false;
+    drag_sums_.assign(static_cast<std::size_t>(force_loop_threads(list_, n)), DragSums{});
+    return true;
+  };
+  team.end = [&](const ForceSums& sums) {
+    if (sums.list_outdated) {
+      outdated = true;
+      return false;
+    }
+    sums_ = sums;
+    dissipated_energy_ += sums_.dissipation;
+    finish_step(s, false);
+    under_way = false;
+    ++done;
+    ++team_region_steps_;
+    return true;
+  };
+  compute_forces_steps(p_, list_, box_, params_, o, workspace_, team);
+  if (error) std::rethrow_exception(error);
+  if (under_way) {
+    if (outdated) {
+      // drifted, and its forces started at the drag: rebuild, then the contacts (evaluate_forces)
+      rebuild_due_ = true;
+      evaluate_forces(false, nullptr, nullptr, first.drag_energy(), false);
+    } else {
+      advance(s, false, nullptr, nullptr);
+    }
+    finish_step(s, false);
+    ++done;
+  }
+  return done;
 }
 
 }  // namespace mm::sim

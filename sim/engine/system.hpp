@@ -48,6 +48,9 @@ class System {
   // the particles of each contact.
   void step(bool measure = false, std::vector<ContactRecord>* records = nullptr,
             ContactPairs* pairs = nullptr);
+  // `count` unmeasured steps: the state of `count` calls of step(), bit for bit. On threads, a
+  // run of them goes on in one parallel region (TeamSteps), without a region's ~2.5 us a step.
+  void steps(std::int64_t count);
 
   void set_strain_rate(double eps_rate) { strain_rate_ = eps_rate; }  // d ln L / dt, < 0 compresses
   double strain_rate() const { return strain_rate_; }
@@ -62,6 +65,7 @@ class System {
     close_half_kick();
     return p_;
   }
+  std::size_t particle_count() const { return p_.size(); }  // without closing the half kick
   const PeriodicCube& box() const { return box_; }
   const ContactParams& params() const { return params_; }
   const NeighborList& neighbor_list() const { return list_; }
@@ -96,6 +100,8 @@ class System {
   }
   // The timing of threads against one thread, as of the last step.
   const ThreadChoice& thread_choice() const { return thread_choice_; }
+  // Of the steps so far, how many a TeamSteps region made (steps())
+  std::int64_t steps_in_team_regions() const { return team_region_steps_; }
   // How the force loop's rows are cut between the threads, as of the last force evaluation; a
   // `share` set here (with `balance` off) holds from the next neighbour list on.
   const ThreadSplit& thread_split() const { return workspace_.split; }
@@ -104,6 +110,20 @@ class System {
  private:
   friend class CheckpointAccess;  // sim/engine/checkpoint.cpp saves and restores the whole state
 
+  // A step under way: whether it runs on one thread, its timing, its drift.
+  struct StepStart {
+    bool one_thread = false, timed = false;
+    double started = 0.0;
+    DriftStep drift{};
+  };
+  // The step's thread count and timing (thread_choice_), then 1.
+  StepStart start_step();
+  // 2.-4. of a started step, and its end (5. is left to the next drift).
+  void advance(const StepStart& s, bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs);
+  void finish_step(const StepStart& s, bool measure);
+  // Up to `count` unmeasured steps in one parallel region, while each finds the threads taking
+  // it and the list holding; returns how many it made (at least one).
+  std::int64_t team_steps(std::int64_t count);
   // 1., the box's affine deformation; returns the step's drift for what follows.
   DriftStep deform_box();
   // half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the background
@@ -154,6 +174,7 @@ class System {
   ThreadChoice thread_choice_;
   std::vector<std::uint32_t> counts_;
   std::vector<DragSums> drag_sums_;  // per thread, of advance_in_force_loop's drift
+  std::int64_t team_region_steps_ = 0;
 };
 
 }  // namespace mm::sim

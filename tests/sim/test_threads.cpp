@@ -1,6 +1,7 @@
 // OpenMP: the force loop split over threads gives the serial trajectory bit for bit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <omp.h>
 
@@ -322,6 +323,133 @@ TEST(Threads, ATeamSmallerThanTheSplitStillDriftsAndAddsEverything) {
   EXPECT_EQ(x[0], x[1]);
   EXPECT_EQ(vx[0], vx[1]);
   EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
+}
+
+// System::steps runs plain steps in one parallel region (TeamSteps), the step's bookkeeping on
+// thread 0 between two barriers: one thread's step() trajectory bit for bit, through the
+// rebuilds the drift triggers (each ends a region; the next step starts another), and its
+// energies at round-off. It fails if a step of the region skips its drift's drag energy or
+// its deformation work.
+TEST(Threads, StepsInOneRegionGiveTheSerialTrajectoryAndEnergies) {
+  ContactParams params;  // Table 1
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], vx[2], wz[2];
+  double dissipated[2], work[2], pressure[2];
+  std::size_t builds[2];
+  std::int64_t in_regions[2], step_count[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System s = packed_system(2500, 41, params, 40);
+    s.set_adaptive_threads(false);
+    s.set_strain_rate(-1e-3);
+    for (int block = 0; block < 4; ++block) {
+      if (t == 0) {
+        for (int step = 0; step < 49; ++step) s.step();
+      } else {
+        s.steps(49);
+      }
+      s.step(true);
+    }
+    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
+    x[t] = s.particles().x;
+    vx[t] = s.particles().vx;
+    wz[t] = s.particles().wz;
+    dissipated[t] = s.dissipated_energy();
+    work[t] = s.deformation_work();
+    pressure[t] = s.last_sums().virial.trace();
+    builds[t] = s.neighbor_list().builds();
+    in_regions[t] = s.steps_in_team_regions();
+    step_count[t] = s.step_count();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(in_regions[0], 0);
+  // more than half of the 196 plain steps: a step whose drift goes too far ends its region
+  EXPECT_GT(in_regions[1], 98) << builds[1] << " builds";
+  EXPECT_EQ(step_count[0], step_count[1]);
+  EXPECT_GT(builds[0], 5u);
+  EXPECT_EQ(builds[0], builds[1]);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(vx[0], vx[1]);
+  EXPECT_EQ(wz[0], wz[1]);
+  ASSERT_GT(dissipated[0], 0.0);
+  EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
+  EXPECT_NEAR(work[1] / work[0], 1.0, 1e-12);
+  EXPECT_NEAR(pressure[1] / pressure[0], 1.0, 1e-12);
+}
+
+// With ThreadChoice's trials the thread count changes from window to window: a step it gives
+// one thread ends the region and runs as step() does. One thread's trajectory still.
+TEST(Threads, StepsInRegionsFollowTheTrialsOfTheThreadCount) {
+  std::int64_t in_regions = 0;
+  expect_the_serial_trajectory_on_two_threads(2500, 43, [&](System& s, int threads) {
+    for (int block = 0; block < 4; ++block) {
+      s.steps(99);
+      s.step(true);
+    }
+    if (threads == 2) {
+      in_regions = s.steps_in_team_regions();
+      EXPECT_GT(s.thread_choice().steps_on_one(), 0);  // a trial's window on one thread came
+    }
+  });
+  EXPECT_GT(in_regions, 0);
+}
+
+// steps() where OpenMP gives a team of one (inside an active region): that thread drifts every
+// particle and adds every contact, step after step, as step() on one thread.
+TEST(Threads, StepsInATeamSmallerThanTheSplitStillMakeTheSerialTrajectory) {
+  const int saved = omp_get_max_threads();
+  std::vector<double> x[2], vx[2];
+  for (int run = 0; run < 2; ++run) {
+    omp_set_num_threads(run == 0 ? 1 : 2);
+    System s = packed_system(2500, 47, ContactParams{}, 40);
+    s.set_adaptive_threads(false);
+    s.set_strain_rate(-1e-3);
+    if (run == 0) {
+      for (int step = 0; step < 120; ++step) s.step();
+    } else {
+      s.step();  // on the threads: steps() then opens its region
+      const int levels = omp_get_max_active_levels();
+      omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+      if (omp_get_thread_num() == 0) {
+        omp_set_num_threads(2);
+        s.steps(119);
+      }
+      omp_set_max_active_levels(levels);
+      EXPECT_GT(s.steps_in_team_regions(), 50);
+    }
+    x[run] = s.particles().x;
+    vx[run] = s.particles().vx;
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(x[0], x[1]);
+  EXPECT_EQ(vx[0], vx[1]);
+}
+
+// A box that would shrink below 2 (a_i + a_j) in a step of the region: the error leaves
+// steps() (not std::terminate, as an exception out of a parallel region would), and the state is
+// the last good one.
+TEST(Threads, ABoxTooSmallInARegionIsReportedAndTheStateKept) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  System s = packed_system(2500, 53, ContactParams{}, 40);
+  s.set_adaptive_threads(false);
+  for (int step = 0; step < 5; ++step) s.step();
+  s.steps(20);
+  ASSERT_GT(s.steps_in_team_regions(), 0);
+  const std::int64_t before = s.step_count();
+  const double length = s.box().length;
+  s.set_strain_rate(std::log(0.1) / s.dt());  // the next step's box: a tenth of this one
+  try {
+    s.steps(10);
+    ADD_FAILURE() << "a box of length " << s.box().length << " was simulated";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("minimum image"), std::string::npos) << e.what();
+  }
+  omp_set_num_threads(saved);
+  EXPECT_EQ(s.step_count(), before);
+  EXPECT_EQ(s.box().length, length);
 }
 
 // With the balance off (`run --repeatable`) the cut stays equal, and a second run repeats the
