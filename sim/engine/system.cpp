@@ -155,14 +155,21 @@ bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::ve
   if (check.rebuild_anyway) return false;
   const IntegratorArrays arrays(p_);
   drag_sums_.assign(static_cast<std::size_t>(force_loop_threads(list_, n)), DragSums{});
+  const DriftFirst first = drift_first(arrays, drift, check);
+  evaluate_forces(measure, records, pairs, std::nullopt, false, &first);
+  return true;
+}
+
+DriftFirst System::drift_first(const IntegratorArrays& arrays, const DriftStep& drift,
+                               const NeighborList::DisplacementCheck& check) {
   DriftFirst first;
-  first.drift = [&](std::int64_t begin, std::int64_t end, int t) {
+  first.drift = [this, &arrays, &drift, &check](std::int64_t begin, std::int64_t end, int t) {
     DragSums drag;
     const bool far = drift_particles(arrays, drift, &check, begin, end, drag);
     drag_sums_[static_cast<std::size_t>(t)] = drag;
     return far;
   };
-  first.drag_energy = [&] {
+  first.drag_energy = [this, &drift] {
     // in thread order from zero, as advance_positions' reduction adds two threads' sums
     DragSums all;
     for (const DragSums& d : drag_sums_) {
@@ -171,8 +178,7 @@ bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::ve
     }
     return all.dissipated(drift);
   };
-  evaluate_forces(measure, records, pairs, std::nullopt, false, &first);
-  return true;
+  return first;
 }
 
 void System::close_half_kick() const {
@@ -364,21 +370,7 @@ std::int64_t System::team_steps(std::int64_t count) {
   bool outdated = false;
   std::exception_ptr error;  // nothing may leave a parallel region by an exception
   std::int64_t done = 0;
-  DriftFirst first;  // advance_in_force_loop's, for each step of the region
-  first.drift = [&](std::int64_t begin, std::int64_t end, int t) {
-    DragSums drag;
-    const bool far = drift_particles(arrays, s.drift, &check, begin, end, drag);
-    drag_sums_[static_cast<std::size_t>(t)] = drag;
-    return far;
-  };
-  first.drag_energy = [&] {
-    DragSums all;
-    for (const DragSums& d : drag_sums_) {
-      all.v2 += d.v2;
-      all.w2 += d.w2;
-    }
-    return all.dissipated(s.drift);
-  };
+  const DriftFirst first = drift_first(arrays, s.drift, check);  // of the step under way: s, check
   ForceLoopOptions o;
   o.dt = dt_;
   o.energy_budget = energy_budget_;

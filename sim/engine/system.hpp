@@ -133,6 +133,10 @@ class System {
   // there is a list to check the drift against; false, and nothing done, when not.
   bool advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
                              ContactPairs* pairs);
+  // The drift those threads run (into drag_sums_), and the drag energy from their sums; it keeps
+  // references to its arguments.
+  DriftFirst drift_first(const IntegratorArrays& arrays, const DriftStep& drift,
+                         const NeighborList::DisplacementCheck& check);
   // 4., the forces. drag_started: the drift's drag energy, when the forces already hold the drag.
   // drift_first: the drift is still to do, by the force loop's threads.
   void evaluate_forces(bool measure, std::vector<ContactRecord>* records, ContactPairs* pairs,

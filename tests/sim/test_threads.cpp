@@ -244,40 +244,62 @@ TEST(Threads, ACutMovedDuringTheRunGivesTheSerialTrajectoryBitForBit) {
   });
 }
 
+namespace {
+// How a run ended: its trajectory (compared bit for bit) and its energies (at round-off).
+struct RunEnd {
+  std::vector<double> x, vx, wz;
+  double dissipated, work, pressure;
+  std::size_t builds;
+  std::int64_t steps, in_regions;
+  explicit RunEnd(const System& s)
+      : x(s.particles().x), vx(s.particles().vx), wz(s.particles().wz), dissipated(s.dissipated_energy()),
+        work(s.deformation_work()), pressure(s.last_sums().virial.trace()), builds(s.neighbor_list().builds()),
+        steps(s.step_count()), in_regions(s.steps_in_team_regions()) {}
+};
+
+// Table 1 with kc/k = 5, 2500 particles compressing, every step on the threads: on one thread
+// and on two, with the steps `drive` makes.
+std::vector<RunEnd> on_one_and_two_threads(std::uint64_t seed, const std::function<void(System&, int threads)>& drive) {
+  ContactParams params;  // background damping on velocities and spins
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  std::vector<RunEnd> ends;
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System s = packed_system(2500, seed, params, 40);
+    s.set_adaptive_threads(false);  // every step on the threads: each rebuild after the first is the drift's
+    s.set_strain_rate(-1e-3);
+    drive(s, t + 1);
+    EXPECT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
+    ends.emplace_back(s);
+  }
+  omp_set_num_threads(saved);
+  return ends;
+}
+
+void expect_the_same_run(const RunEnd& one, const RunEnd& two) {
+  EXPECT_GT(one.builds, 5u);  // the drift found the list outdated, and the loop stopped, often
+  EXPECT_EQ(one.builds, two.builds);
+  EXPECT_EQ(one.steps, two.steps);
+  EXPECT_EQ(one.x, two.x);
+  EXPECT_EQ(one.vx, two.vx);
+  EXPECT_EQ(one.wz, two.wz);
+  ASSERT_GT(one.dissipated, 0.0);
+  EXPECT_NEAR(two.dissipated / one.dissipated, 1.0, 1e-12);
+  EXPECT_NEAR(two.work / one.work, 1.0, 1e-12);
+  EXPECT_NEAR(two.pressure / one.pressure, 1.0, 1e-12);
+}
+}  // namespace
+
 // On threads the step's drift runs in the force loop's region (DriftFirst); when it moves a
 // particle beyond the skin the loop stops, the list is rebuilt and the forces evaluated again.
 // Both give one thread's trajectory bit for bit, and the energy sums (the drag's from the
 // drift's per-thread sums) at round-off.
 TEST(Threads, TheDriftInTheForceLoopGivesTheSerialTrajectoryAndEnergies) {
-  ContactParams params;  // Table 1: background damping on velocities and spins
-  params.kc_over_k = 5.0;
-  const int saved = omp_get_max_threads();
-  std::vector<double> x[2], vx[2], wz[2];
-  double dissipated[2], work[2];
-  std::size_t builds[2];
-  for (int t = 0; t < 2; ++t) {
-    omp_set_num_threads(t + 1);
-    System s = packed_system(2500, 31, params, 40);
-    s.set_adaptive_threads(false);  // every step on the threads: each rebuild after the first is the drift's
-    s.set_strain_rate(-1e-3);
+  const std::vector<RunEnd> ends = on_one_and_two_threads(31, [](System& s, int) {
     for (int step = 0; step < 200; ++step) s.step(step % 50 == 49);
-    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    x[t] = s.particles().x;
-    vx[t] = s.particles().vx;
-    wz[t] = s.particles().wz;
-    dissipated[t] = s.dissipated_energy();
-    work[t] = s.deformation_work();
-    builds[t] = s.neighbor_list().builds();
-  }
-  omp_set_num_threads(saved);
-  EXPECT_GT(builds[0], 5u);  // the drift found the list outdated, and the loop stopped, often
-  EXPECT_EQ(builds[0], builds[1]);
-  EXPECT_EQ(x[0], x[1]);
-  EXPECT_EQ(vx[0], vx[1]);
-  EXPECT_EQ(wz[0], wz[1]);
-  ASSERT_GT(dissipated[0], 0.0);
-  EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
-  EXPECT_NEAR(work[1] / work[0], 1.0, 1e-12);
+  });
+  expect_the_same_run(ends[0], ends[1]);
 }
 
 // When OpenMP gives the force loop fewer threads than its split was made for (here: steps run
@@ -331,51 +353,20 @@ TEST(Threads, ATeamSmallerThanTheSplitStillDriftsAndAddsEverything) {
 // energies at round-off. It fails if a step of the region skips its drift's drag energy or
 // its deformation work.
 TEST(Threads, StepsInOneRegionGiveTheSerialTrajectoryAndEnergies) {
-  ContactParams params;  // Table 1
-  params.kc_over_k = 5.0;
-  const int saved = omp_get_max_threads();
-  std::vector<double> x[2], vx[2], wz[2];
-  double dissipated[2], work[2], pressure[2];
-  std::size_t builds[2];
-  std::int64_t in_regions[2], step_count[2];
-  for (int t = 0; t < 2; ++t) {
-    omp_set_num_threads(t + 1);
-    System s = packed_system(2500, 41, params, 40);
-    s.set_adaptive_threads(false);
-    s.set_strain_rate(-1e-3);
+  const std::vector<RunEnd> ends = on_one_and_two_threads(41, [](System& s, int threads) {
     for (int block = 0; block < 4; ++block) {
-      if (t == 0) {
+      if (threads == 1) {
         for (int step = 0; step < 49; ++step) s.step();
       } else {
         s.steps(49);
       }
       s.step(true);
     }
-    ASSERT_EQ(force_loop_threads(s.neighbor_list(), s.particles().size()), t + 1);
-    x[t] = s.particles().x;
-    vx[t] = s.particles().vx;
-    wz[t] = s.particles().wz;
-    dissipated[t] = s.dissipated_energy();
-    work[t] = s.deformation_work();
-    pressure[t] = s.last_sums().virial.trace();
-    builds[t] = s.neighbor_list().builds();
-    in_regions[t] = s.steps_in_team_regions();
-    step_count[t] = s.step_count();
-  }
-  omp_set_num_threads(saved);
-  EXPECT_EQ(in_regions[0], 0);
+  });
+  EXPECT_EQ(ends[0].in_regions, 0);
   // more than half of the 196 plain steps: a step whose drift goes too far ends its region
-  EXPECT_GT(in_regions[1], 98) << builds[1] << " builds";
-  EXPECT_EQ(step_count[0], step_count[1]);
-  EXPECT_GT(builds[0], 5u);
-  EXPECT_EQ(builds[0], builds[1]);
-  EXPECT_EQ(x[0], x[1]);
-  EXPECT_EQ(vx[0], vx[1]);
-  EXPECT_EQ(wz[0], wz[1]);
-  ASSERT_GT(dissipated[0], 0.0);
-  EXPECT_NEAR(dissipated[1] / dissipated[0], 1.0, 1e-12);
-  EXPECT_NEAR(work[1] / work[0], 1.0, 1e-12);
-  EXPECT_NEAR(pressure[1] / pressure[0], 1.0, 1e-12);
+  EXPECT_GT(ends[1].in_regions, 98) << ends[1].builds << " builds";
+  expect_the_same_run(ends[0], ends[1]);
 }
 
 // With ThreadChoice's trials the thread count changes from window to window: a step it gives
