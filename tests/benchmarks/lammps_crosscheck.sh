@@ -23,6 +23,22 @@ if command -v taskset > /dev/null; then pin=(taskset -c "$(($(nproc) - 1))"); ot
 # Two cores: LAMMPS on 2 MPI ranks (where mpirun is), beside the 2-thread run below.
 cpus=2
 mpi=(); if command -v mpirun > /dev/null; then mpi=(mpirun --allow-run-as-root -np "$cpus"); fi
+# Where the host put the two vCPUs decides what two threads gain (1.7 x apart from 1.2 x on the
+# same build: docs/performance.md, twenty-third round): the cost of a cache line moved between
+# them, by bench_thread_border, before and after the runs.
+border_line_ns() {
+  local bench="$build/tests/benchmarks/bench_thread_border"
+  [ -x "$bench" ] || { echo "?"; return; }
+  OMP_NUM_THREADS=2 OMP_PROC_BIND=true "$bench" --benchmark_filter='BorderLinesEachStep/(0|75)/' \
+    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_format=json 2> /dev/null |
+    /usr/bin/python3 -c '
+import json, sys
+runs = {r["run_name"]: r["real_time"] for r in json.load(sys.stdin)["benchmarks"] if r.get("aggregate_name") == "median"}
+lines = [r for r in runs if "/75/" in r + "/"][0]
+base = [r for r in runs if "/0/" in r + "/"][0]
+print(f"{(runs[lines] - runs[base]) / (75 * 15):.1f}")'
+}
+border_before="$(border_line_ns)"
 for r in $(seq "$repeats"); do
   /usr/bin/time -f "%e" -o lmp_granhooke_$r.time "${pin[@]}" lmp -in "$shared/bench_granhooke.in" -log lmp_granhooke_$r.log > /dev/null
   if [ ${#mpi[@]} -gt 0 ]; then
@@ -35,10 +51,12 @@ for r in $(seq "$repeats"); do
   OMP_NUM_THREADS=1 /usr/bin/time -f "%e" -o mm0_$r.time "${other[@]}" "$build/micromacro" run bench.toml --out mm0_$r --quiet > /dev/null
   OMP_NUM_THREADS=2 /usr/bin/time -f "%e" -o mm2_$r.time "$build/micromacro" run bench.toml --out mm2_$r --quiet > /dev/null
 done
+border_after="$(border_line_ns)"
 lmp -in "$shared/bench.in" -log lmp_granular.log > /dev/null
-/usr/bin/python3 - "$repeats" "$cpus" <<'PY'
+/usr/bin/python3 - "$repeats" "$cpus" "$border_before" "$border_after" <<'PY'
 import csv, os, statistics, sys, re
 n, cpus = int(sys.argv[1]), int(sys.argv[2])
+border = sys.argv[3:5]
 def loop_times(path):  # LAMMPS "Loop time of X on 1 procs for N steps"
     return [float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(path).read())]
 lmp = [sum(loop_times(f"lmp_granhooke_{r}.log")) for r in range(1, n + 1)]
@@ -53,6 +71,8 @@ print(f"  micromacro, 1 thread: {statistics.median(mm1):.1f} s  -> {statistics.m
 print(f"  micromacro, 1 thread, with the energy budget: {statistics.median(mmb):.1f} s  -> {statistics.median(lmp)/statistics.median(mmb):.2f} x LAMMPS")
 print("  per round, LAMMPS / 1 thread: " + ", ".join(f"{l/m:.2f}" for l, m in zip(lmp, mm1)))
 print(f"  micromacro, 2 threads: {statistics.median(mm2):.1f} s -> {statistics.median(mm1)/statistics.median(mm2):.2f} x 1 thread on the LAMMPS CPU")
+print(f"  a cache line moved between the vCPUs (bench_thread_border): {border[0]} ns before the runs, {border[1]} ns "
+      "after (close ~2-4 ns, apart ~11-13 ns: two threads gain ~1.7 x or ~1.2 x)")
 print(f"  one thread on the other CPU: {statistics.median(mm0):.1f} s; 2 threads against the faster one-thread run "
       "of each round: " + ", ".join(f"{f/t:.2f}" for f, t in zip(faster, mm2)) + " x")
 if os.path.exists("lmp_all_1.log"):
