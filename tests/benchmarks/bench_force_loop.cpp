@@ -36,7 +36,34 @@ void BM_Step(benchmark::State& state) {
       static_cast<double>(state.iterations() * state.range(0)),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+// The plain steps as `micromacro run` makes them between two that measure (System::steps: on
+// threads in one parallel region), against as many calls of step() (a region each). On
+// OMP_NUM_THREADS=2 the difference is what a region's start and end cost a step.
+void BM_PlainSteps(benchmark::State& state) {
+  constexpr std::int64_t kSteps = 16;
+  const bool in_one_call = state.range(1) != 0;
+  System s = make_system(state.range(0), 0.5, 0.666, true);
+  for (auto _ : state) {
+    if (in_one_call) {
+      s.steps(kSteps);
+    } else {
+      for (std::int64_t k = 0; k < kSteps; ++k) s.step();
+    }
+  }
+  state.counters["steps_in_regions"] = static_cast<double>(s.steps_in_team_regions());
+  state.counters["per_particle_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kSteps * state.range(0)),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
 }  // namespace
+
+// Real time: with threads the main thread's CPU time is not what a step costs.
+BENCHMARK(BM_PlainSteps)
+    ->ArgNames({"N", "in_one_call"})
+    ->Args({5000, 0})->Args({5000, 1})->Args({20000, 0})->Args({20000, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_Step)
     ->ArgNames({"N", "friction", "plastic", "sorted"})
