@@ -100,7 +100,8 @@ class System {
   }
   // The timing of threads against one thread, as of the last step.
   const ThreadChoice& thread_choice() const { return thread_choice_; }
-  // Of the steps so far, how many a TeamSteps region made (steps())
+  // Of the steps this System made, how many a TeamSteps region made (steps()); a diagnostic,
+  // not kept in checkpoints
   std::int64_t steps_in_team_regions() const { return team_region_steps_; }
   // How the force loop's rows are cut between the threads, as of the last force evaluation; a
   // `share` set here (with `balance` off) holds from the next neighbour list on.
