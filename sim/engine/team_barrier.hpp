@@ -5,9 +5,13 @@
 // about a microsecond: 1.1 us per barrier on two threads, against 0.05-0.1 us for this one
 // (docs/performance.md, twenty-third round). The force loop meets one at every step.
 // Past a spin budget a waiting thread yields its CPU, so that a team larger than the machine
-// (threads sharing CPUs) still moves on instead of spinning out each time slice.
+// (threads sharing CPUs) still moves on instead of spinning out each time slice. Such a team
+// yields almost at once: the thread it waits for may be the one its spinning keeps off a CPU
+// (3 threads on 2 vCPUs, `run --repeatable`: 72 s against 45 s before the plain steps met four
+// barriers a step instead of two and a region; docs/performance.md, twenty-fourth round).
 
 #include <atomic>
+#include <omp.h>
 #include <cstdint>
 #include <thread>
 #if defined(__x86_64__) || defined(__i386__)
@@ -34,8 +38,9 @@ class alignas(64) TeamBarrier {
       generation_.store(generation + 1, std::memory_order_release);
       return;
     }
+    const std::uint32_t budget = team > cpus() ? kSpinsSharingCpus : kSpins;
     for (std::uint32_t spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
-      if (spins < kSpins) pause();
+      if (spins < budget) pause();
       else std::this_thread::yield();
     }
   }
@@ -43,6 +48,11 @@ class alignas(64) TeamBarrier {
  private:
   // ~0.1-0.5 ms of pauses: far longer than the imbalance of a step between two threads
   static constexpr std::uint32_t kSpins = 1u << 14;
+  static constexpr std::uint32_t kSpinsSharingCpus = 1u << 6;
+  static int cpus() {
+    static const int count = omp_get_num_procs();  // the CPUs this process may run on
+    return count;
+  }
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     _mm_pause();
