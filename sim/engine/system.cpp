@@ -147,14 +147,20 @@ double System::advance_positions(const DriftStep& drift) {
   return DragSums{v2, w2}.dissipated(drift);
 }
 
-bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
-                                   ContactPairs* pairs) {
+bool System::drift_in_force_loop_ready(NeighborList::DisplacementCheck& check) {
   const std::size_t n = p_.size();
   if (!threaded_ || rebuild_due_) return false;
-  const NeighborList::DisplacementCheck check = list_.displacement_check(n, box_);
+  check = list_.displacement_check(n, box_);
   if (check.rebuild_anyway) return false;
-  const IntegratorArrays arrays(p_);
   drag_sums_.assign(static_cast<std::size_t>(force_loop_threads(list_, n)), DragSums{});
+  return true;
+}
+
+bool System::advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
+                                   ContactPairs* pairs) {
+  NeighborList::DisplacementCheck check;
+  if (!drift_in_force_loop_ready(check)) return false;
+  const IntegratorArrays arrays(p_);
   const DriftFirst first = drift_first(arrays, drift, check);
   evaluate_forces(measure, records, pairs, std::nullopt, false, &first);
   return true;
@@ -362,7 +368,6 @@ void System::steps(std::int64_t count) {
 }
 
 std::int64_t System::team_steps(std::int64_t count) {
-  const std::size_t n = p_.size();
   const IntegratorArrays arrays(p_);  // no renumbering before the region ends
   StepStart s;
   NeighborList::DisplacementCheck check;
@@ -385,12 +390,7 @@ std::int64_t System::team_steps(std::int64_t count) {
       return false;
     }
     under_way = true;
-    // advance_in_force_loop's conditions
-    if (!threaded_ || rebuild_due_) return false;
-    check = list_.displacement_check(n, box_);
-    if (check.rebuild_anyway) return false;
-    drag_sums_.assign(static_cast<std::size_t>(force_loop_threads(list_, n)), DragSums{});
-    return true;
+    return drift_in_force_loop_ready(check);
   };
   team.end = [&](const ForceSums& sums) {
     if (sums.list_outdated) {

@@ -130,8 +130,12 @@ class System {
   // half kick (2.) and drift (3.) in one pass, which also starts 4.'s forces at the background
   // damping; returns the energy that drag dissipates in this step.
   double advance_positions(const DriftStep& drift);
-  // 2.-4. in the force loop's parallel region (DriftFirst), when threads take the step and
-  // there is a list to check the drift against; false, and nothing done, when not.
+  // Whether 2.-4. can run in the force loop's parallel region: threads take the step, no
+  // rebuild is due, and there is a list to check the drift against. Then `check` is that check
+  // and drag_sums_ has a slot per thread.
+  bool drift_in_force_loop_ready(NeighborList::DisplacementCheck& check);
+  // 2.-4. in the force loop's parallel region (DriftFirst), when drift_in_force_loop_ready;
+  // false, and nothing done, when not.
   bool advance_in_force_loop(const DriftStep& drift, bool measure, std::vector<ContactRecord>* records,
                              ContactPairs* pairs);
   // The drift those threads run (into drag_sums_), and the drag energy from their sums; it keeps
