@@ -328,6 +328,11 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   // stop request (SIGINT, SIGTERM) are seen as often as before.
   const std::int64_t max_run =
       std::clamp<std::int64_t>(kRunParticleSteps / std::max<std::int64_t>(1, static_cast<std::int64_t>(system.particle_count())), 1, 1000);
+  // What the output's intervals ask of step g (1-based, over the whole run); the phase's last
+  // step and the run's measure and write as well.
+  const auto periodic_snapshot = [&](std::int64_t g) { return snap_every > 0 && g % snap_every == 0; };
+  const auto periodic_observables = [&](std::int64_t g) { return g % obs_every == 0; };
+  const auto checkpoint_after = [&](std::int64_t g) { return checkpoint_every > 0 && g % checkpoint_every == 0; };
   for (std::size_t ph = at.phase; ph < scene.protocol.size() && !interrupted; ++ph) {
     const Phase& phase = scene.protocol[ph];
     // A phase under way goes on with its plan; a new one plans from the state, as in a fresh run.
@@ -344,8 +349,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     for (std::int64_t k = under_way ? at.k : 1; k <= plan.steps; ++k) {
       std::int64_t global = system.step_count() + 1;
       const bool last = k == plan.steps;
-      const bool snap = (snap_every > 0 && global % snap_every == 0) || (last && ph + 1 == scene.protocol.size());
-      const bool obs = global % obs_every == 0 || last || snap;
+      const bool snap = periodic_snapshot(global) || (last && ph + 1 == scene.protocol.size());
+      const bool obs = periodic_observables(global) || last || snap;
       if (obs) {
         measured_step(snap);  // pairs at every row: rattler-corrected C
         ++steps_done;
@@ -353,10 +358,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         // This step and the plain ones after it in one call (on threads, one parallel region):
         // up to a step that measures (not in the run) or one after which the loop may write a
         // checkpoint or stop (the run's last), the phase's last step excluded.
-        const auto measures = [&](std::int64_t g) { return (snap_every > 0 && g % snap_every == 0) || g % obs_every == 0; };
-        const auto ends_run = [&](std::int64_t g) {
-          return (checkpoint_every > 0 && g % checkpoint_every == 0) || g == options.stop_at_step;
-        };
+        const auto measures = [&](std::int64_t g) { return periodic_snapshot(g) || periodic_observables(g); };
+        const auto ends_run = [&](std::int64_t g) { return checkpoint_after(g) || g == options.stop_at_step; };
         std::int64_t run = 1;
         while (run < max_run && !ends_run(global + run - 1) && k + run < plan.steps && !measures(global + run)) ++run;
         system.steps(run);
@@ -384,7 +387,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       if (snap) write_snapshot();
       const ProtocolPosition next =
           last ? ProtocolPosition{ph + 1, 1, 0, 0.0} : ProtocolPosition{ph, k + 1, plan.steps, plan.strain_rate};
-      if (checkpoint_every > 0 && global % checkpoint_every == 0 && !last) write_checkpoint_at(next);
+      if (checkpoint_after(global) && !last) write_checkpoint_at(next);
       progress.update(system, kind, k, plan.steps, p_star, steps_done);
       if (stop_requested || global == options.stop_at_step) {
         interrupted = true;
