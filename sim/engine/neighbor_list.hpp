@@ -31,7 +31,8 @@ std::pair<std::size_t, std::size_t> this_threads_share(std::size_t n);
 std::pair<std::size_t, std::size_t> this_threads_entries(const std::vector<std::uint32_t>& start);
 // body(begin, end, t) on each of `threads` threads (one: no region) for its own particles: the
 // rows of `rows` (a list's row starts) for equal shares of its entries, as the force loop and
-// the drift cut them, or equal shares of n without a list of n rows. A thread that read the
+// the drift cut them while ThreadSplit does not balance (from kBalancedParticles it moves their
+// cut to the threads' measured speeds), or equal shares of n without a list of n rows. A thread that read the
 // others' particles would pull their lines across the vCPUs, and they would pull them back at
 // the next drift: with the vCPUs apart that cost more than the loop (twenty-third round).
 template <class Body>
