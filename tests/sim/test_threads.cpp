@@ -122,6 +122,100 @@ TEST(Threads, AnyCutOfTheRowsGivesTheSameForces) {
   omp_set_num_threads(saved);
 }
 
+// compute_forces_steps, called directly (System::steps enters it on threads only): on one thread,
+// forced or by the thread count, and on two, each evaluation is compute_forces' after what its
+// `begin` changed, bit for bit, and the steps stop where `begin` or `end` says.
+TEST(Threads, ComputeForcesStepsEvaluateAsComputeForcesAfterEachBegin) {
+  ContactParams params;
+  params.kc_over_k = 5.0;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  System s = packed_system(3000, 5, params, 0);
+  s.set_strain_rate(-1e-3);
+  for (int step = 0; step < 60; ++step) s.step();
+  // Each step's own part: every particle moves by a few 1e-4 of a radius, so the contacts'
+  // history goes on from evaluation to evaluation.
+  const auto nudge = [](Particles& p, int evaluation) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.x[i] += 1e-4 * std::sin(0.37 * static_cast<double>(i) + evaluation);
+      p.vz[i] += 1e-3 * std::cos(0.11 * static_cast<double>(i) - evaluation);
+    }
+  };
+  struct Evaluated {
+    std::vector<double> fx, tz, delta_max, xi_y;
+    ForceSums sums;
+  };
+  const auto keep = [](const Particles& p, const NeighborList& list, const ForceSums& sums) {
+    return Evaluated{p.fx, p.tz, list.delta_max, list.xi_y, sums};
+  };
+  constexpr int kEvaluations = 4;
+  ForceLoopOptions o;
+  o.dt = s.dt();
+  std::vector<Evaluated> reference;
+  {
+    Particles p = s.particles();
+    NeighborList list = s.neighbor_list();
+    ForceWorkspace ws;
+    for (int e = 0; e < kEvaluations; ++e) {
+      nudge(p, e);
+      const ForceSums sums = compute_forces(p, list, s.box(), s.params(), o, ws);
+      reference.push_back(keep(p, list, sums));
+    }
+  }
+  // stop_at: the evaluation whose `end` says stop (begin stops after kEvaluations)
+  const auto run = [&](int threads, bool one_thread, int stop_at) {
+    omp_set_num_threads(threads);
+    Particles p = s.particles();
+    NeighborList list = s.neighbor_list();
+    EXPECT_EQ(force_loop_threads(list, p.size()), threads);  // the team this call asks for
+    ForceWorkspace ws;
+    ForceLoopOptions options = o;
+    options.one_thread = one_thread;
+    std::vector<Evaluated> made;
+    int begun = 0;
+    TeamSteps steps;
+    steps.begin = [&] {
+      if (begun == kEvaluations) return false;
+      nudge(p, begun++);
+      return true;
+    };
+    steps.end = [&](const ForceSums& sums) {
+      made.push_back(keep(p, list, sums));
+      return static_cast<int>(made.size()) != stop_at;
+    };
+    compute_forces_steps(p, list, s.box(), s.params(), options, ws, steps);
+    EXPECT_EQ(begun, static_cast<int>(made.size()));  // no begin without its evaluation
+    return made;
+  };
+  for (const auto& [threads, one_thread, stop_at] :
+       {std::tuple{1, false, 0}, std::tuple{2, true, 0}, std::tuple{2, false, 0}, std::tuple{1, false, 3},
+        std::tuple{2, false, 2}}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads, one_thread " << one_thread << ", end stops at "
+                                    << stop_at);
+    const std::vector<Evaluated> made = run(threads, one_thread, stop_at);
+    ASSERT_EQ(made.size(), static_cast<std::size_t>(stop_at > 0 ? stop_at : kEvaluations));
+    for (std::size_t e = 0; e < made.size(); ++e) {
+      SCOPED_TRACE(e);
+      EXPECT_EQ(made[e].fx, reference[e].fx);
+      EXPECT_EQ(made[e].tz, reference[e].tz);
+      EXPECT_EQ(made[e].delta_max, reference[e].delta_max);
+      EXPECT_EQ(made[e].xi_y, reference[e].xi_y);
+      EXPECT_EQ(made[e].sums.contacts, reference[e].sums.contacts);
+      EXPECT_FALSE(made[e].sums.list_outdated);
+      // summed per thread on two: round-off
+      EXPECT_NEAR(made[e].sums.virial.trace() / reference[e].sums.virial.trace(), 1.0, 1e-12);
+      EXPECT_NEAR(made[e].sums.dissipation / reference[e].sums.dissipation, 1.0, 1e-12);
+      if (threads == 1 || one_thread) {
+        EXPECT_EQ(made[e].sums.dissipation, reference[e].sums.dissipation);
+      }
+    }
+  }
+  // the history moved on between the evaluations, or the comparison above says little
+  EXPECT_NE(reference[0].delta_max, reference[kEvaluations - 1].delta_max);
+  EXPECT_NE(reference[0].fx, reference[1].fx);
+  omp_set_num_threads(saved);
+}
+
 // The cut follows the speeds record() measured since the last list: half way from the last
 // cut to shares in proportion to entries per second (by each thread's median evaluation), kept
 // within [0.5, 1.5] of an equal share.
