@@ -10,6 +10,7 @@
 #include <fstream>
 #include <fcntl.h>
 #include <numbers>
+#include <optional>
 #include <omp.h>
 #include <stdexcept>
 #include <unistd.h>
@@ -161,7 +162,7 @@ class Progress {
  public:
   explicit Progress(bool on) : on_(on), tty_(isatty(STDERR_FILENO)), start_(Clock::now()), last_(start_) {}
   void update(const System& s, const std::string& phase, std::int64_t done, std::int64_t total,
-              double p_star, std::int64_t steps_since_start) {
+              std::optional<double> p_star, std::int64_t steps_since_start) {
     if (!on_) return;
     const auto now = Clock::now();
     const double since_last = std::chrono::duration<double>(now - last_).count();
@@ -172,10 +173,12 @@ class Progress {
     const double left = total > 0 && total < INT64_MAX ? (total - done) / std::max(rate, 1e-9) : 0.0;
     const int width = 24;
     const int filled = total > 0 && total < INT64_MAX ? static_cast<int>(width * done / total) : 0;
-    std::fprintf(stderr, "%s[%s%s] %-10s nu %.4f  P* %.3e  %.0f steps/s  phase left %.0f s%s",
+    // P* is the last observables row's: "-" before the run has written one
+    const std::string pressure = p_star ? fmt::format("{:.3e}", *p_star) : std::string("-");
+    std::fprintf(stderr, "%s[%s%s] %-10s nu %.4f  P* %s  %.0f steps/s  phase left %.0f s%s",
                  tty_ ? "\r" : "", std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), phase.c_str(), s.volume_fraction(),
-                 p_star, rate, left, tty_ ? "   " : "\n");
+                 pressure.c_str(), rate, left, tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
   void finish() {
@@ -333,6 +336,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const auto periodic_snapshot = [&](std::int64_t g) { return snap_every > 0 && g % snap_every == 0; };
   const auto periodic_observables = [&](std::int64_t g) { return g % obs_every == 0; };
   const auto checkpoint_after = [&](std::int64_t g) { return checkpoint_every > 0 && g % checkpoint_every == 0; };
+  std::optional<double> p_star;  // of the last observables row, for the progress line
   for (std::size_t ph = at.phase; ph < scene.protocol.size() && !interrupted; ++ph) {
     const Phase& phase = scene.protocol[ph];
     // A phase under way goes on with its plan; a new one plans from the state, as in a fresh run.
@@ -342,7 +346,6 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     else plan = plan_phase(phase, system);
     system.set_strain_rate(plan.strain_rate);
     const std::string kind = phase.name();
-    double p_star = 0.0;
     const auto phase_start = Clock::now();
     const std::int64_t phase_steps_before = steps_done;
     const std::size_t phase_builds_before = system.neighbor_list().builds();
