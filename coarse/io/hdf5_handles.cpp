@@ -30,10 +30,21 @@ herr_t first_error(unsigned n, const H5E_error2_t* err, void* client) {
 
 }  // namespace
 
+// A failed system call's description runs over several lines ("file write failed: time = ...,
+// filename = ..., errno = 28, error message = 'No space left on device', buf = ..."): kept as
+// its first words and the system's message.
+std::string shortened(const std::string& detail) {
+  const std::string key = "error message = '";
+  const std::size_t at = detail.find(key), end = at == std::string::npos ? at : detail.find('\'', at + key.size());
+  if (end == std::string::npos) return detail;
+  const std::size_t head = detail.find_first_of(":\n");
+  return detail.substr(0, head) + ": " + detail.substr(at + key.size(), end - at - key.size());
+}
+
 std::string innermost_error() {
   std::string detail;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_error, &detail);
-  return detail;
+  return shortened(detail);
 }
 
 void fail(const std::string& file, const std::string& what) {

@@ -2,12 +2,17 @@
 // SIGTERM stops it after writing a final, complete snapshot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <fcntl.h>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <omp.h>
 #include <string>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -102,4 +107,69 @@ TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) 
   const auto steps = reader.read_observable("p").step;
   ASSERT_FALSE(steps.empty());
   EXPECT_EQ(steps.back(), last.step);
+}
+
+// A disk that fills up (here a file-size limit: the same failed write() as ENOSPC) stops the run
+// with one line naming the file and the system's reason. It used to print ~9000 lines of HDF5's
+// stacks and then segfault in HDF5's exit handler, which retried the file whose close had failed.
+TEST(RunFailures, AFullDiskStopsTheRunWithOneMessageNotACrash) {
+  const mm::test::TempDir dir("mm_full_disk");
+  const std::filesystem::path scene = dir.path() / "scene.toml", out = dir.path() / "run",
+                              log = dir.path() / "run.log";
+  std::ofstream(scene) << R"([particles]
+count = 100
+radius_min = 0.5
+radius_max = 1.5
+density = 2000.0
+seed = 3
+initial_volume_fraction = 0.3
+
+[contact]
+k = 1.5e5
+k1_over_k = 0.666
+kc_over_k = 20.0
+gamma_n = 1000.0
+kt_over_k = 0.2866
+mu_s = 0.5
+gammat_over_gamma = 0.2
+gammab_over_gamma = 0.15
+gammabr_over_gamma = 0.03
+
+[integration]
+dt = 0.0037
+
+[[protocol]]
+kind = "compress"
+to = 0.5
+duration = 10.0
+
+[output]
+observables_every = 200
+snapshots_every = 1000
+)";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    signal(SIGXFSZ, SIG_IGN);  // a write past the limit then fails with EFBIG, as on a full disk
+    const rlimit limit{600 * 1024, 600 * 1024};  // the trajectory outgrows it in ~4000 steps
+    setrlimit(RLIMIT_FSIZE, &limit);
+    execl(MM_BINARY, MM_BINARY, "run", scene.c_str(), "--out", out.c_str(), "--quiet", nullptr);
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  std::stringstream text;
+  text << std::ifstream(log).rdbuf();
+  const std::string message = text.str();
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << message;
+  EXPECT_NE(message.find("micromacro: error: " + (out / "trajectory.h5").string()), std::string::npos) << message;
+  EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+  EXPECT_EQ(message.find("HDF5-DIAG"), std::string::npos) << message.substr(0, 2000);
+  EXPECT_LT(std::count(message.begin(), message.end(), '\n'), 3) << message.substr(0, 2000);
 }
