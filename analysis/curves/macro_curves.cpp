@@ -83,6 +83,9 @@ std::vector<double> macro_row(const coarse::Snapshot& s, const MacroOptions& o) 
   const coarse::BoxAverage box = coarse::box_average(s, {.subtract_mean_velocity = false});
   const auto& P = s.particles;
   const std::size_t n = P.size();
+  if (P.radius.size() != n)  // nu and P* = P 2<a>/k need them: without, both came out 0
+    throw std::runtime_error(fmt::format("{}: {} particles but {} radii: the curves need each particle's radius",
+                                         s.source, n, P.radius.size()));
   double mean_radius = 0.0;
   for (double a : P.radius) mean_radius += a;
   mean_radius /= n ? static_cast<double>(n) : 1.0;

@@ -4,6 +4,8 @@
 #include "coarse/io/hdf5_handles.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -135,6 +137,7 @@ struct H5mdReader::Impl {
   }
   void open();
   void count_frames();
+  void check_contact_steps() const;
   Contacts read_contacts(std::size_t frame) const;
   void read_box(std::size_t frame, Box& box) const;
 };
@@ -174,6 +177,12 @@ void H5mdReader::Impl::open() {
   } else {
     for (std::size_t i = 0; i < n; ++i) ids[i] = std::int64_t(i);  // H5MD: id is optional
   }
+  {  // contacts name particles by id: two particles of one id would make them ambiguous
+    std::vector<std::int64_t> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+    if (twice != sorted.end()) fail(P + "/id: particle id " + std::to_string(*twice) + " appears twice");
+  }
   Hid box = h5::open_group(f, h5md::kBox, path);
   const auto boundary = h5::read_attr_strings(box.get(), "boundary", path);
   if (boundary.size() != 3)
@@ -185,6 +194,20 @@ void H5mdReader::Impl::open() {
   }
   contacts = h5::object_type(f, h5md::kContacts) == H5O_TYPE_GROUP;
   count_frames();
+  if (contacts) check_contact_steps();
+}
+
+// Frame k's contacts are read beside frame k's positions (trajectory-format.md: the two are
+// sampled at the same steps); a file whose contact steps differ would pair them wrongly.
+void H5mdReader::Impl::check_contact_steps() const {
+  const std::string C = std::string(h5md::kContacts) + "/step",
+                    P = std::string(h5md::kParticles) + "/position/step";
+  const auto contact = read_sampling<std::int64_t>(C, H5T_NATIVE_INT64, 0, frames);
+  const auto position = read_sampling<std::int64_t>(P, H5T_NATIVE_INT64, 0, frames);
+  for (std::size_t k = 0; k < frames; ++k)
+    if (contact[k] != position[k])
+      fail(C + " of frame " + std::to_string(k) + " is " + std::to_string(contact[k]) + " but " + P + " is " +
+           std::to_string(position[k]) + ": contacts must be sampled at the positions' steps");
 }
 
 // The frame count is the shortest of all per-frame datasets: a writer killed between flushes may
@@ -262,6 +285,10 @@ Contacts H5mdReader::Impl::read_contacts(std::size_t frame) const {
   read_column(C + "/id_i", first, m, 1, H5T_NATIVE_INT64, 8, c.id_i.data());
   read_column(C + "/id_j", first, m, 1, H5T_NATIVE_INT64, 8, c.id_j.data());
   read_column(C + "/force", first, m, 3, H5T_NATIVE_DOUBLE, 8, c.force.front().data());
+  for (hsize_t k = 0; k < m; ++k)
+    if (c.id_i[k] == c.id_j[k])
+      fail(C + " frame " + std::to_string(frame) + ": contact " + std::to_string(k) + " joins particle " +
+           std::to_string(c.id_i[k]) + " with itself");
   for (const auto& col : h5md::kVec3Columns) {
     const std::string p = C + "/" + col.name;
     if (h5::object_type(file.get(), p) != H5O_TYPE_DATASET) continue;
@@ -333,6 +360,12 @@ Snapshot H5mdReader::read_frame(std::size_t frame, bool with_contacts) const {
   };
   read_scalars("radius", p.radius);
   read_scalars("mass", p.mass);
+  // as the dump readers: a sphere has a positive radius and mass (nu and P* divide by them)
+  for (const auto& [name, values] : {std::pair{"radius", &p.radius}, std::pair{"mass", &p.mass}})
+    for (std::size_t k = 0; k < values->size(); ++k)
+      if (!(std::isfinite((*values)[k]) && (*values)[k] > 0.0))
+        r.fail(P + "/" + name + " frame " + std::to_string(frame) + ": particle " + std::to_string(p.id[k]) + " has " +
+               name + " " + fmt::format("{}", (*values)[k]) + ", not a positive number");
   if (h5::object_type(r.file.get(), P + "/species") != none) {
     p.type.resize(r.n);
     r.read_element(P + "/species", frame, H5T_NATIVE_INT, r.n, sizeof(int), p.type.data());

@@ -12,6 +12,7 @@
 
 #include "analysis/curves/macro_curves.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
+#include "coarse/io/trajectory_reader.hpp"
 #include "../common/temp_path.hpp"
 
 namespace mm::analysis {
@@ -49,6 +50,26 @@ TEST(MacroCurves, LammpsDumpGivesLammpsPressureAndCounts) {
   EXPECT_NEAR(fractions, 1.0, 1e-12);
   EXPECT_LE(t.numbers("nonrattler_fraction")[0], t.numbers("n4_fraction")[0]);
   EXPECT_TRUE(std::isfinite(t.numbers("p_star")[0]));
+}
+
+// A frame without radii (a foreign H5MD file may leave them out) is refused: nu and P* came out
+// 0 in every row, and `jam` then said only that no row was on the compression branch.
+TEST(MacroCurves, AFrameWithoutRadiiIsRefusedNotGivenZeroVolumeFraction) {
+  MacroOptions o;
+  o.read.contacts = data("lammps/granular_contacts.dump");
+  o.k = 2.0e5;
+  auto source = coarse::io::open_trajectory(data("lammps/granular_atoms.dump"), o.read);
+  coarse::Snapshot s;
+  ASSERT_TRUE(source->next(s));
+  EXPECT_NO_THROW(macro_row(s, o));
+  s.particles.radius.clear();
+  try {
+    macro_row(s, o);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("radius"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(s.source), std::string::npos) << e.what();
+  }
 }
 
 TEST(MacroCurves, JamOnAForeignTrajectoryWithoutStiffnessAsksForIt) {

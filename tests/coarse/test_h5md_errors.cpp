@@ -11,6 +11,7 @@
 #include <iterator>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 namespace mm::coarse {
 namespace {
@@ -216,6 +217,70 @@ TEST(H5mdReaderErrors, CorruptContactOffsetsAreCaughtBeforeAllocating) {
   poke("/contacts/all/offset", 1, -5);
   msg = error_of([&] { H5mdReader(file).read_frame(1); });
   EXPECT_TRUE(contains(msg, "negative")) << msg;
+}
+
+// Sets element `flat` (row-major over the whole dataset) of a dataset of a closed file.
+template <class T>
+void poke_element(const std::string& file, const char* dataset, hid_t type, hsize_t flat, T value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT);
+  if (ds < 0) {
+    H5Fclose(f);
+    throw std::logic_error(std::string("the test pokes a dataset the file does not have: ") + dataset);
+  }
+  const hid_t fs = H5Dget_space(ds);
+  std::vector<T> all(static_cast<std::size_t>(H5Sget_simple_extent_npoints(fs)));
+  H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, all.data());
+  all.at(flat) = value;
+  H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, all.data());
+  H5Sclose(fs);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+
+// What the dump readers refuse, the H5MD reader refuses too, naming the file and the dataset:
+// a non-positive radius or mass (curves divided by them), two particles of one id, a contact of
+// a particle with itself, contacts sampled at other steps than the positions (frames were
+// paired by index: the curves' row of step 1000 used the contacts of step 2000).
+TEST(H5mdReaderErrors, ImpossibleParticlesAndContactsAreRefused) {
+  test::ScratchDir dir;
+  const auto copy = [&](const std::string& name) {
+    const std::string file = write_valid(dir, name);
+    EXPECT_NO_THROW(H5mdReader(file).read_frame(1));  // valid before the poke
+    return file;
+  };
+  const auto frame_error = [](const std::string& file, std::size_t frame) {
+    return error_of([&] { H5mdReader(file).read_frame(frame); });
+  };
+  std::string file = copy("radius.h5");
+  poke_element(file, "/particles/all/radius", H5T_NATIVE_DOUBLE, 7, -0.5);  // all frames: time-independent
+  std::string msg = frame_error(file, 1);
+  EXPECT_TRUE(contains(msg, file) && contains(msg, "/particles/all/radius frame 1") && contains(msg, "-0.5"))
+      << msg;
+
+  file = copy("mass.h5");
+  poke_element(file, "/particles/all/mass", H5T_NATIVE_DOUBLE, 4, 0.0);
+  EXPECT_TRUE(contains(frame_error(file, 0), "mass")) << frame_error(file, 0);
+
+  file = copy("ids.h5");
+  poke_element<std::int64_t>(file, "/particles/all/id", H5T_NATIVE_INT64, 3, 112);  // ids are 100 + 3 k
+  msg = error_of([&] { H5mdReader reader(file); });
+  EXPECT_TRUE(contains(msg, file) && contains(msg, "particle id 112 appears twice")) << msg;
+
+  file = copy("self.h5");
+  std::int64_t first = 0;
+  {
+    const H5mdReader reader(file);
+    first = reader.read_contacts(0).id_i.at(2);
+  }
+  poke_element<std::int64_t>(file, "/contacts/all/id_j", H5T_NATIVE_INT64, 2, first);
+  msg = frame_error(file, 0);
+  EXPECT_TRUE(contains(msg, "contact 2 joins particle " + std::to_string(first) + " with itself")) << msg;
+
+  file = copy("steps.h5");
+  poke_element<std::int64_t>(file, "/contacts/all/step", H5T_NATIVE_INT64, 1, 999);
+  msg = error_of([&] { H5mdReader reader(file); });
+  EXPECT_TRUE(contains(msg, file) && contains(msg, "/contacts/all/step of frame 1 is 999")) << msg;
 }
 
 TEST(H5mdReaderErrors, HugeDeclaredParticleCountWithoutDataIsRefused) {
