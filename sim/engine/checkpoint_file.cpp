@@ -154,8 +154,12 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& file) : path_(fi
   std::memcpy(&header_bytes, header + 12, 4);
   std::memcpy(&payload, header + 16, 8);
   std::memcpy(&checksum, header + 24, 8);
-  if (version != kVersion || header_bytes != kHeaderBytes)
+  if (version != kVersion)
     fail(fmt::format("checkpoint format version {}; this micromacro reads version {}", version, kVersion));
+  // a header of the right version but another size is damage, not a newer format
+  if (header_bytes != kHeaderBytes)
+    fail(fmt::format("corrupt checkpoint header (it gives its size as {} bytes, version {}'s is {})", header_bytes,
+                     version, kHeaderBytes));
   const std::uint64_t have = size - kHeaderBytes;
   if (have < payload)
     fail(fmt::format("truncated checkpoint ({} of {} payload bytes)", have, payload));

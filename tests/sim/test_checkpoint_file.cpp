@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <numeric>
 
 #include "sim/engine/checkpoint_file.hpp"
@@ -53,4 +54,30 @@ TEST(CheckpointFile, AnUncommittedWriteKeepsThePreviousCheckpoint) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "checkpoint.tmp"));
   EXPECT_EQ(CheckpointReader(file).scalar<std::int64_t>("step"), 100);
+}
+
+// A damaged header says so: a flip in its size field (bytes 12-15) used to be reported as
+// "checkpoint format version 1; this micromacro reads version 1".
+TEST(CheckpointFile, ADamagedHeaderSizeIsCorruptionNotAnotherVersion) {
+  const mm::test::TempDir dir("mm_ckheader");
+  const auto file = dir / "checkpoint.mmck";
+  {
+    CheckpointWriter w(file);
+    w.put("a.scalar", std::int64_t{5});
+    w.commit();
+  }
+  {
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(12);
+    f.put(static_cast<char>(0x7f));
+  }
+  try {
+    const CheckpointReader r(file);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("corrupt checkpoint header"), std::string::npos) << what;
+    EXPECT_EQ(what.find("reads version"), std::string::npos) << what;
+  }
 }
