@@ -48,6 +48,11 @@ Snapshot snapshot_from_atoms(const LammpsFrame& f, const ReadOptions& options) {
   const std::array<int, 3> cvel = triple(f, "vx", "vy", "vz");
   const std::array<int, 3> comega = triple(f, "omegax", "omegay", "omegaz");
   const int crad = f.column("radius"), cdia = f.column("diameter"), cmass = f.column("mass");
+  // 0 is "not given" (ReadOptions); anything else must be a usable value
+  if (options.radius != 0.0 && !(options.radius > 0.0 && std::isfinite(options.radius)))
+    fail(f, fmt::format("--radius {} is not a positive number", options.radius));
+  if (options.density != 0.0 && !(options.density > 0.0 && std::isfinite(options.density)))
+    fail(f, fmt::format("--density {} is not a positive number", options.density));
   if (crad < 0 && cdia < 0 && !(options.radius > 0.0))
     fail(f, "no `radius` or `diameter` column: give the particle radius (--radius)");
   if (cmass < 0 && !(options.density > 0.0))

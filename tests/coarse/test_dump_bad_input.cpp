@@ -2,7 +2,10 @@
 // what was expected; never a crash, never an allocation the file size cannot justify.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <zlib.h>
+
+#include <cmath>
 
 #include "coarse/io/lammps_dump.hpp"
 #include "coarse/io/mercury.hpp"
@@ -59,6 +62,17 @@ TEST(DumpBadInput, LammpsAtomDumps) {
   std::string no_mass = kHeader;
   no_mass.replace(no_mass.find(" mass"), 5, "");
   expect_error(error_of(no_mass + "1 1 1 1 1 0.5\n2 1 2 2 2 0.5\n"), "atoms.dump:9:", "--density");
+  // given but unusable: said so, not "give --density" (which was given)
+  for (const double bad : {-5.0, std::nan("")}) {
+    io::ReadOptions o;
+    o.density = bad;
+    expect_error(error_of(no_mass + "1 1 1 1 1 0.5\n2 1 2 2 2 0.5\n", "", o), "atoms.dump:9:",
+                 "--density " + fmt::format("{}", bad) + " is not a positive number");
+    o = {};
+    o.radius = bad;
+    expect_error(error_of(no_radius + "1 1 1 1 1 1\n2 1 2 2 2 1\n", "", o), "atoms.dump:9:",
+                 "--radius " + fmt::format("{}", bad) + " is not a positive number");
+  }
   std::string no_z = kHeader;
   no_z.replace(no_z.find(" z "), 3, " q ");
   expect_error(error_of(no_z + "1 1 1 1 1 0.5 1\n2 1 2 2 2 0.5 1\n"), "atoms.dump:9:", "only 2 of the three");
