@@ -157,7 +157,15 @@ class LammpsSource final : public SnapshotSource {
 
   void attach_contacts(Snapshot& s) {
     for (;;) {
-      if (!pending_ && !next_contact_frame()) return;
+      if (!pending_ && !next_contact_frame()) {
+        // The contact dump ended before the atom dump: cut short (a run killed or a copy
+        // truncated), its missing frames would read as frames without contacts.
+        if (pending_seen_)
+          throw ParseError(fmt::format("{}: ends at step {}, before the atom frame of step {} ({}): a truncated "
+                                       "contact dump? (cut the atom dump to the same steps)",
+                                       options_.contacts, pending_step_, s.step, s.source));
+        return;
+      }
       if (pending_->step == s.step) {
         s.contacts = contacts_from_local(*pending_, resolve_contact_columns(spec_, *pending_), s, options_);
         pending_.reset();

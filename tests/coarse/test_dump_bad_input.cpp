@@ -115,6 +115,13 @@ TEST(DumpBadInput, LammpsContactDumps) {
   expect_error(error_of(atoms, head + "1 2 -1 0 0 0 0 0\n", cols), "contacts.dump:9:", "need i= and j=");
   cols.contact_columns = "liggghts";
   expect_error(error_of(atoms, head + "1 2 -1 0 0 0 0 0\n", cols), "contacts.dump:9:", "make 32 columns, the table has 8");
+  // a contact dump that ends before the atom dump: truncated, not a frame without contacts
+  std::string second_atoms = atoms, second_contacts = head + "1 2 -1 0 0 0 0 0\n";
+  second_atoms.replace(second_atoms.find("100"), 3, "200");
+  second_contacts.replace(second_contacts.find("100"), 3, "200");
+  EXPECT_EQ(error_of(atoms + second_atoms, head + "1 2 -1 0 0 0 0 0\n" + second_contacts), "no error");
+  expect_error(error_of(atoms + second_atoms, head + "1 2 -1 0 0 0 0 0\n"), "contacts.dump: ends at step 100",
+               "before the atom frame of step 200");
   // a contact dump given as the atom dump
   expect_error(error_of(head + "1 2 -1 0 0 0 0 0\n"), "atoms.dump:1:", "give it as the contact file");
 }
