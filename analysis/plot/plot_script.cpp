@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace mm::analysis {
@@ -25,8 +26,8 @@ void run_plot_script(const std::vector<std::string>& args) {
   for (const auto& a : args) command += " " + shell_quote(a);
   const int status = std::system(command.c_str());
   if (status != 0)
-    throw std::runtime_error(fmt::format(
-        "plotting failed (status {}): `{}`; is python3-matplotlib installed?", status, command));
+    throw std::runtime_error(fmt::format("plotting failed (exit code {}; the script's reason is the line above): `{}`",
+                                         WIFEXITED(status) ? WEXITSTATUS(status) : status, command));
 }
 
 }  // namespace mm::analysis
