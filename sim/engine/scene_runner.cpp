@@ -220,7 +220,6 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
       if (fs::exists(f))
         throw std::runtime_error(fmt::format("{} exists: refusing to overwrite an earlier run "
                                              "(use --overwrite, --resume, or another --out)", f.string()));
-  if (options.overwrite) fs::remove(checkpoint_path);  // never resume into a stale checkpoint
 
   const bool rotation = scene.contact.frictional();
   InitialState init = scene.particles.from.empty()
@@ -252,6 +251,11 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                    checkpoint_path.c_str(), checkpoint.threads, omp_get_max_threads(), checkpoint.threads);
   }
 
+  // An earlier run's files go only now, when the new one has read its state and can start its
+  // first phase: a scene that fails before (a bad `from`, a first phase in the wrong direction)
+  // leaves them as they were.
+  if (!options.resume) (void)plan_phase(scene.protocol.front(), system);
+  if (options.overwrite) fs::remove(checkpoint_path);  // never resume into a stale checkpoint
   coarse::H5mdWriterOptions wopt;
   wopt.overwrite = options.overwrite;
   wopt.write_velocity = scene.output.velocities;

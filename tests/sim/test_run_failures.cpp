@@ -173,3 +173,44 @@ snapshots_every = 1000
   EXPECT_EQ(message.find("HDF5-DIAG"), std::string::npos) << message.substr(0, 2000);
   EXPECT_LT(std::count(message.begin(), message.end(), '\n'), 3) << message.substr(0, 2000);
 }
+
+// --overwrite replaces an earlier run only once the new one can start: a first phase in the
+// wrong direction used to fail after the earlier checkpoint, trajectory and observables were
+// already gone.
+TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
+  Scene scene;
+  scene.path = "earlier";
+  scene.particles.count = 200;
+  scene.integration.dt = 0.0037;
+  Phase c;
+  c.kind = PhaseKind::compress;
+  c.to = 0.35;
+  c.duration = 5.0;
+  scene.protocol = {c};
+  scene.output.observables_every = 200;
+  const mm::test::TempDir dir("mm_overwrite_kept");
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  run_scene(scene, o);
+  const auto bytes = [&](const char* name) {
+    std::stringstream s;
+    s << std::ifstream(dir.path() / name, std::ios::binary).rdbuf();
+    return s.str();
+  };
+  const std::string csv = bytes("observables.csv"), h5 = bytes("trajectory.h5"), ck = bytes("checkpoint.mmck");
+  ASSERT_FALSE(csv.empty());
+  ASSERT_FALSE(ck.empty());
+  Scene wrong = scene;
+  wrong.protocol.front().to = 0.2;  // the packing starts at 0.3
+  o.overwrite = true;
+  try {
+    run_scene(wrong, o);
+    FAIL() << "expected the wrong direction to be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("wrong direction"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(bytes("observables.csv"), csv);
+  EXPECT_EQ(bytes("trajectory.h5"), h5);
+  EXPECT_EQ(bytes("checkpoint.mmck"), ck);
+}
