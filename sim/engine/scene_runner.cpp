@@ -54,11 +54,12 @@ struct PhasePlan {
   double strain_rate = 0.0;  // d ln L / dt
 };
 
-PhasePlan plan_phase(const Phase& ph, const System& s) {
+// Phase `index`'s steps and rate from volume fraction nu0. `predict`: a plan made before the run
+// (check_phase_lengths), from a predicted nu0 that may sit at the target: no direction check.
+PhasePlan plan_phase(const Phase& ph, std::size_t index, double nu0, double dt, bool predict = false) {
   PhasePlan plan;
-  const double dt = s.dt();
   if (ph.kind == PhaseKind::relax) {
-    plan.steps = ph.duration ? std::llround(*ph.duration / dt) : INT64_MAX;
+    plan.steps = ph.duration ? phase_steps(ph, index, "duration", *ph.duration, dt) : INT64_MAX;
     return plan;
   }
   if (ph.box_strain_rate) {
@@ -66,17 +67,27 @@ PhasePlan plan_phase(const Phase& ph, const System& s) {
     plan.strain_rate = *ph.box_strain_rate;
     return plan;
   }
-  const double nu0 = s.volume_fraction(), nu1 = *ph.to;
+  const double nu1 = *ph.to;
   const double log_ratio = std::log(nu0 / nu1) / 3.0;  // ln(L1/L0)
-  if ((ph.kind == PhaseKind::compress && !(nu1 > nu0)) ||
-      (ph.kind == PhaseKind::decompress && !(nu1 < nu0)))
+  if (!predict && ((ph.kind == PhaseKind::compress && !(nu1 > nu0)) ||
+                   (ph.kind == PhaseKind::decompress && !(nu1 < nu0))))
     throw std::runtime_error(fmt::format("phase `{}` to nu = {} starts at nu = {:.6f}: wrong direction",
                                          ph.name(), nu1, nu0));
   const double duration = ph.duration ? *ph.duration : std::abs(log_ratio) / *ph.strain_rate;
-  plan.steps = std::max<std::int64_t>(1, std::llround(duration / dt));
+  plan.steps = std::max<std::int64_t>(1, phase_steps(ph, index, ph.duration ? "duration" : "strain_rate",
+                                                     duration, dt));
   // the rate that reaches the target exactly after a whole number of steps
   plan.strain_rate = log_ratio / (static_cast<double>(plan.steps) * dt);
   return plan;
+}
+
+// Plans every phase from the volume fraction the ones before it reach, before anything is
+// written: a phase of too many steps (a strain rate's, known only from the state) is refused now.
+void check_phase_lengths(const Scene& scene, double nu, double dt) {
+  for (std::size_t i = 0; i < scene.protocol.size(); ++i) {
+    const PhasePlan plan = plan_phase(scene.protocol[i], i, nu, dt, true);
+    nu *= std::exp(-3.0 * plan.strain_rate * static_cast<double>(plan.steps) * dt);  // nu ~ L^-3
+  }
 }
 
 class ObservablesCsv {
@@ -236,6 +247,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const double dt = scene_time_step(scene, radius_min, density);
   System system(std::move(init.particles), init.box_length, scene.contact, dt, scene.integration.skin,
                 scene.integration.sort_every, scene.integration.candidate_skin, scene.integration.sort_order);
+  check_phase_lengths(scene, system.volume_fraction(), dt);
   system.set_energy_budget(scene.output.energy_budget);
   system.set_adaptive_threads(!options.repeatable);
   RunCheckpoint checkpoint;
@@ -343,7 +355,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
     const bool under_way = ph == at.phase && at.k > 1;
     PhasePlan plan;
     if (under_way) plan = {at.plan_steps, at.plan_strain_rate};
-    else plan = plan_phase(phase, system);
+    else plan = plan_phase(phase, ph, system.volume_fraction(), system.dt());
     system.set_strain_rate(plan.strain_rate);
     const std::string kind = phase.name();
     const auto phase_start = Clock::now();

@@ -41,6 +41,12 @@ ParticleSpec read_particles(const toml::value& v, const std::string& scene_dir) 
   return s;
 }
 
+// "FILE:LINE" of a key, for the checks made after the table is read.
+std::string location_of(const TomlTable& t, const std::string& key) {
+  const toml::source_location at = t.raw().at(key).location();
+  return fmt::format("{}:{}", at.file_name(), at.line());
+}
+
 IntegrationSpec read_integration(const toml::value& v) {
   TomlTable t(v, "[integration]");
   IntegrationSpec s;
@@ -58,8 +64,7 @@ IntegrationSpec read_integration(const toml::value& v) {
   s.sort_every = t.integer_in("sort_every", 0, std::numeric_limits<long long>::max(), 1000);
   s.sort_order = t.choice("sort_order", {"rows", "morton"}, "rows") == "morton" ? SortOrder::morton
                                                                           : SortOrder::cell_rows;
-  const toml::source_location at = t.raw().at(s.dt ? "dt" : "dt_over_tc").location();
-  s.dt_location = fmt::format("{}:{}", at.file_name(), at.line());
+  s.dt_location = location_of(t, s.dt ? "dt" : "dt_over_tc");
   t.reject_unknown_keys();
   return s;
 }
@@ -71,6 +76,8 @@ Phase read_phase(const toml::value& v, std::size_t index) {
   ph.kind = kind == "compress" ? PhaseKind::compress
             : kind == "decompress" ? PhaseKind::decompress : PhaseKind::relax;
   if (t.has("duration")) ph.duration = t.number_in("duration", 0.0, inf, std::nullopt, true);
+  for (const char* key : {"duration", "strain_rate", "steps"})
+    if (t.has(key) && ph.length_location.empty()) ph.length_location = location_of(t, key);
   if (ph.kind == PhaseKind::relax) {
     if (t.has("until_kinetic_energy_below"))
       ph.until_kinetic_energy_below = t.number_in("until_kinetic_energy_below", 0.0, inf, std::nullopt, true);
@@ -81,7 +88,7 @@ Phase read_phase(const toml::value& v, std::size_t index) {
   }
   if (t.has("box_strain_rate")) {  // LAMMPS-style: a fixed rate for a fixed number of steps
     ph.box_strain_rate = t.number("box_strain_rate");
-    ph.steps = t.integer_in("steps", 1, std::numeric_limits<long long>::max());
+    ph.steps = t.integer_in("steps", 1, static_cast<long long>(kMaxPhaseSteps));
     if ((ph.kind == PhaseKind::compress) != (*ph.box_strain_rate < 0))
       t.fail("box_strain_rate", "`box_strain_rate` must be < 0 to compress and > 0 to decompress");
     t.reject_unknown_keys();
@@ -117,6 +124,17 @@ std::string Phase::name() const {
     case PhaseKind::relax: return "relax";
   }
   return "?";
+}
+
+std::int64_t phase_steps(const Phase& phase, std::size_t index, const std::string& key, double duration,
+                         double dt) {
+  const double steps = std::round(duration / dt);
+  if (std::isfinite(steps) && steps <= kMaxPhaseSteps) return static_cast<std::int64_t>(steps);
+  throw SceneError(fmt::format(
+      "{}[[protocol]] #{} ({}): `{}` gives a phase of {:.6g} time units, {:.6g} steps of dt = {:.6g}: "
+      "more than the {:.0e} steps a phase may have",
+      phase.length_location.empty() ? "" : phase.length_location + ": ",
+      index + 1, phase.name(), key, duration, steps, dt, kMaxPhaseSteps));
 }
 
 double smallest_contact_time(const ContactParams& c, double radius_min, double density) {
@@ -159,7 +177,12 @@ Scene read_scene(const std::string& path) {
   if (top.has("output")) s.output = read_output(top.value("output"));
   top.reject_unknown_keys();
   // Generated particles: the smallest radius is known now (a `from` file is checked by the runner).
-  if (s.particles.from.empty()) checked_time_step(s, s.particles.radius_min, s.particles.density);
+  std::optional<double> dt = s.integration.dt;
+  if (s.particles.from.empty()) dt = checked_time_step(s, s.particles.radius_min, s.particles.density);
+  // A phase's duration gives its steps once dt is known; a strain rate's needs the state (the runner).
+  if (dt)
+    for (std::size_t i = 0; i < s.protocol.size(); ++i)
+      if (s.protocol[i].duration) phase_steps(s.protocol[i], i, "duration", *s.protocol[i].duration, *dt);
   return s;
 }
 

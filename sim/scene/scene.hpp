@@ -33,8 +33,19 @@ struct Phase {
   std::optional<double> until_kinetic_energy_below;  // relax: stop early
   std::optional<double> box_strain_rate;             // raw d ln L/dt, no target (LAMMPS deform trate)
   std::optional<std::int64_t> steps;                 // with box_strain_rate: fixed step count
+  std::string length_location;  // "FILE:LINE" of the key that sets its length, for messages
   std::string name() const;
 };
+
+// More steps than this in one phase is a typo (1e15 steps of a microsecond each: 30 years), not
+// a run: refused, as a count past the step counter's range silently became 0 or 1 steps.
+inline constexpr double kMaxPhaseSteps = 1e15;
+
+// The whole steps of `duration` at `dt` in phase `index` (0-based) of a protocol, the duration
+// given by (or derived from) `key`. Throws SceneError naming the key's line, the phase and dt
+// when the count is not finite or above kMaxPhaseSteps.
+std::int64_t phase_steps(const Phase& phase, std::size_t index, const std::string& key, double duration,
+                         double dt);
 
 // A scene's skin, and its candidate skin this much beyond it, unless it gives them (a two-level list).
 inline constexpr double kDefaultSkin = 0.1, kCandidateSkinMargin = 0.4;

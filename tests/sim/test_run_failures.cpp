@@ -16,6 +16,7 @@
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/scene_runner.hpp"
 #include "sim/engine/system.hpp"
+#include "sim/scene/toml_table.hpp"
 #include "../common/temp_path.hpp"
 
 using namespace mm::sim;
@@ -102,4 +103,31 @@ TEST(RunFailures, SigtermStopsAfterAFinalSnapshotThatMatchesTheLastObservables) 
   const auto steps = reader.read_observable("p").step;
   ASSERT_FALSE(steps.empty());
   EXPECT_EQ(steps.back(), last.step);
+}
+
+// A strain rate's steps are known only from the state: the run refuses them before it writes.
+TEST(RunFailures, APhaseOfTooManyStepsFromItsStrainRateIsRefusedBeforeAnythingIsWritten) {
+  Scene scene;
+  scene.path = "slow";
+  scene.particles.count = 50;
+  scene.integration.dt = 0.0037;
+  Phase first, slow;
+  first.kind = slow.kind = PhaseKind::compress;
+  first.to = 0.4;
+  first.duration = 0.037;
+  slow.to = 0.5;
+  slow.strain_rate = 1e-300;
+  slow.length_location = "slow.toml:30";
+  scene.protocol = {first, slow};
+  const mm::test::TempDir dir("mm_slow_phase");
+  try {
+    run_scene(scene, {dir.string(), false, false});
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("slow.toml:30: [[protocol]] #2 (compress): `strain_rate`"), std::string::npos) << m;
+    EXPECT_NE(m.find("more than the 1e+15 steps"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "observables.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "trajectory.h5"));
 }

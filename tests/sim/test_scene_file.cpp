@@ -181,3 +181,34 @@ TEST(SceneFile, SortOrderIsRowsOfCellsUnlessMortonIsAsked) {
   EXPECT_NE(e.find("rows, morton"), std::string::npos) << e;
   EXPECT_NE(e.find("mm_scene_order_hilbert.toml:17:"), std::string::npos) << e;
 }
+
+// duration / dt beyond the step counter's range once became 1 step (or 0) and the run "succeeded".
+TEST(SceneFile, APhaseOfTooManyStepsIsRefusedNamingThePhaseAndTheKey) {
+  std::string endless = valid;
+  endless.replace(endless.find("duration = 10.0"), 15, "duration = 1e300");
+  std::string e = error_of("endless", endless);
+  EXPECT_NE(e.find("mm_scene_endless.toml:21:"), std::string::npos) << e;
+  EXPECT_NE(e.find("[[protocol]] #1 (compress): `duration`"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than the 1e+15 steps"), std::string::npos) << e;
+
+  std::string tiny_dt = valid;  // the same through dt: 10 time units of 1e-300
+  tiny_dt.replace(tiny_dt.find("dt_over_tc = 0.02"), 17, "dt = 1e-300");
+  e = error_of("tiny_dt", tiny_dt);
+  EXPECT_NE(e.find("`duration`"), std::string::npos) << e;
+  EXPECT_NE(e.find("dt = 1e-300"), std::string::npos) << e;
+
+  const std::string relax = std::string(valid) + "\n[[protocol]]\nkind = \"relax\"\nduration = 3.5e16\n";
+  e = error_of("long_relax", relax);  // 3.5e16 / dt is past the int64 range
+  EXPECT_NE(e.find("mm_scene_long_relax.toml:25:"), std::string::npos) << e;
+  EXPECT_NE(e.find("[[protocol]] #2 (relax): `duration`"), std::string::npos) << e;
+
+  std::string steps = valid;
+  steps.replace(steps.find("to = 0.5\nduration = 10.0"), 24, "box_strain_rate = -1e-6\nsteps = 2000000000000000");
+  e = error_of("steps", steps);
+  EXPECT_NE(e.find("`steps`"), std::string::npos) << e;
+  EXPECT_NE(e.find("mm_scene_steps.toml:21:"), std::string::npos) << e;
+
+  std::string fine = valid;  // long but countable: accepted
+  fine.replace(fine.find("duration = 10.0"), 15, "duration = 1e9");
+  EXPECT_EQ(read_scene(write_scene("fine", fine)).protocol[0].duration, 1e9);
+}
