@@ -3,7 +3,10 @@
 #include "coarse/io/h5md_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <limits>
@@ -11,6 +14,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace mm::sim {
 
@@ -38,11 +42,26 @@ InitialState random_packing(const ParticleSpec& spec, bool rotation) {
   return s;
 }
 
+namespace {
+// A line's first word as an atom id; false for a section header ("Velocities") or other text.
+bool atom_id(const std::string& word, long long& id) {
+  const char* end = word.data() + word.size();
+  const auto [ptr, ec] = std::from_chars(word.data(), end, id);
+  return ec == std::errc() && ptr == end;
+}
+
+// A radius and a mass the engine can divide by: a bad one would run, or fail far from its cause.
+bool usable(double radius, double mass) {
+  return std::isfinite(radius) && radius > 0 && std::isfinite(mass) && mass > 0;
+}
+}  // namespace
+
 InitialState read_lammps_data(const std::string& path, bool rotation) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open LAMMPS data file", path));
   std::string line;
   long long atoms = -1;
+  int atoms_line = 0;
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   bool have_bounds[3] = {false, false, false};
   int number = 0;
@@ -58,14 +77,16 @@ InitialState read_lammps_data(const std::string& path, bool rotation) {
     std::string a, b, c, d;
     ls >> a >> b >> c >> d;
     if (a.empty()) continue;
-    if (b == "atoms") atoms = std::stoll(a);
-    else if (c == "xlo" || c == "ylo" || c == "zlo") {
+    if (b == "atoms") {
+      atoms = std::stoll(a);
+      atoms_line = number;
+    } else if (c == "xlo" || c == "ylo" || c == "zlo") {
       const int axis = c[0] - 'x';
       lo[axis] = std::stod(a);
       hi[axis] = std::stod(b);
       have_bounds[axis] = true;
-    } else if (b == "xy" || (c == "xy" && d == "xz")) {
-      fail("triclinic boxes are not supported by the engine (it simulates a periodic cube)");
+    } else if (d == "xy" || c == "xy" || b == "xy") {  // `xy xz yz` after its three tilt factors
+      fail("a triclinic box (`xy xz yz` line): not supported, the engine simulates a periodic cube");
     } else if (a == "Atoms") {
       if (!c.empty() && c != "sphere") fail(fmt::format("atom style `{}`: need `sphere`", c));
       break;
@@ -81,27 +102,47 @@ InitialState read_lammps_data(const std::string& path, bool rotation) {
   Particles& p = s.particles;
   const std::size_t n = static_cast<std::size_t>(atoms);
   p.resize(n, rotation);
+  std::unordered_map<long long, int> line_of_id;  // ids must be unique: outputs and contacts name them
+  const std::string count = fmt::format("the `{} atoms` of line {}", atoms, atoms_line);
   std::size_t read = 0;
   while (read < n && std::getline(in, line)) {
     ++number;
     const std::string body = line.substr(0, line.find('#'));
     std::istringstream ls(body);
+    std::string first;
     long long id = 0;
     int type = 0;
     double diameter = 0, density = 0, x = 0, y = 0, z = 0;
-    if (!(ls >> id)) continue;  // blank line
+    if (!(ls >> first)) continue;  // blank line
+    if (!atom_id(first, id)) fail(fmt::format("the Atoms section ends after {} of {}", read, count));
     if (!(ls >> type >> diameter >> density >> x >> y >> z))
       fail("expected `id type diameter density x y z` (atom_style sphere)");
-    if (!(diameter > 0) || !(density > 0)) fail("diameter and density must be positive");
+    const double radius = 0.5 * diameter;
+    const double mass = density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
+    if (!usable(radius, mass))
+      fail(fmt::format("atom id {}: diameter {} and density {} must be positive and finite (mass {})", id,
+                       diameter, density, mass));
+    if (const auto [at, fresh] = line_of_id.emplace(id, number); !fresh)
+      fail(fmt::format("atom id {} again (first at line {}): ids must be unique", id, at->second));
     p.id[read] = id;
-    p.radius[read] = 0.5 * diameter;
+    p.radius[read] = radius;
     p.x[read] = x - lo[0];
     p.y[read] = y - lo[1];
     p.z[read] = z - lo[2];
-    p.mass[read] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[read], 3);
+    p.mass[read] = mass;
     ++read;
   }
-  if (read != n) fail(fmt::format("the Atoms section ends after {} of {} atoms", read, n));
+  if (read != n) fail(fmt::format("the file ends after {} of {}", read, count));
+  // One more atom line would be one the header does not count: refused, not dropped.
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream ls(line.substr(0, line.find('#')));
+    std::string first;
+    long long id = 0;
+    if (!(ls >> first)) continue;
+    if (atom_id(first, id)) fail(fmt::format("more atom lines than {}", count));
+    break;
+  }
   p.set_inverse_masses();
   return s;
 }
@@ -120,10 +161,18 @@ InitialState read_trajectory_state(const std::string& path, bool rotation) {
   s.box_length = l.x();
   Particles& p = s.particles;
   p.resize(n, rotation);
+  std::unordered_map<std::int64_t, std::size_t> index_of_id;  // ids must be unique, as in a data file
   for (std::size_t i = 0; i < n; ++i) {
     p.id[i] = snap.particles.id.empty() ? static_cast<std::int64_t>(i + 1) : snap.particles.id[i];
     p.radius[i] = snap.particles.radius[i];
     p.mass[i] = snap.particles.mass[i];
+    if (!usable(p.radius[i], p.mass[i]))
+      throw std::runtime_error(fmt::format(
+          "{}: particle {} (id {}) of the last frame (step {}): radius {} and mass {} must be positive and finite",
+          path, i, p.id[i], snap.step, p.radius[i], p.mass[i]));
+    if (const auto [at, fresh] = index_of_id.emplace(p.id[i], i); !fresh)
+      throw std::runtime_error(fmt::format("{}: particles {} and {} of the last frame (step {}) have the same "
+                                           "id {}: ids must be unique", path, at->second, i, snap.step, p.id[i]));
     const coarse::Vec3 x = snap.particles.position[i] - snap.box.lo;
     p.x[i] = x.x();
     p.y[i] = x.y();
@@ -185,9 +234,30 @@ InitialState replicate(const InitialState& state, std::int64_t n) {
   return out;
 }
 
+namespace {
+// HDF5 by its 8-byte signature or its name: such a file is never a LAMMPS data file, and the
+// text reader's complaint about a damaged one would mislead.
+bool looks_like_hdf5(const std::string& path) {
+  static constexpr char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  char head[8] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(head, sizeof head);
+  if (in.gcount() == sizeof head && std::equal(head, head + sizeof head, signature)) return true;
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".h5" || ext == ".hdf5" || ext == ".h5md";
+}
+}  // namespace
+
 InitialState read_initial_state(const std::string& path, bool rotation) {
   if (coarse::is_h5md_file(path)) return read_trajectory_state(path, rotation);
-  return read_lammps_data(path, rotation);
+  if (!looks_like_hdf5(path)) return read_lammps_data(path, rotation);
+  try {  // the reader names what a readable HDF5 file lacks (no /h5md group, ...)
+    const coarse::H5mdReader probe(path);
+  } catch (const std::runtime_error& e) {
+    if (std::string(e.what()).find("not a readable HDF5 file") == std::string::npos) throw;
+  }
+  throw std::runtime_error(fmt::format("{}: not a readable HDF5 file (truncated or corrupt?)", path));
 }
 
 }  // namespace mm::sim
