@@ -196,11 +196,13 @@ InitialState replicate(const InitialState& state, std::int64_t n) {
   if (n < 1) throw std::invalid_argument(fmt::format("[particles] replicate = {}: needs >= 1", n));
   const Particles& from = state.particles;
   const std::size_t count = from.size();
+  // In doubles: n^3 times the count must not wrap before it is compared.
+  const double total = static_cast<double>(count) * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
+  if (total > static_cast<double>(kMaxParticles))
+    throw std::invalid_argument(fmt::format("[particles] replicate = {}: {}^3 copies of {} particles are {:.6g} "
+                                            "particles, more than the {} a scene may have (as `count`)",
+                                            n, n, count, total, kMaxParticles));
   const auto copies = static_cast<std::size_t>(n * n * n);
-  if (count * copies > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument(fmt::format("[particles] replicate = {}: {} copies of {} particles are more than "
-                                            "the engine numbers ({})", n, copies, count,
-                                            std::numeric_limits<std::uint32_t>::max()));
   // Copy c's ids are the original's shifted by c times their span: unique for any ids (0 or negative too).
   std::int64_t id_span = 0;
   if (count) {

@@ -30,7 +30,7 @@ ParticleSpec read_particles(const toml::value& v, const std::string& scene_dir) 
     return s;
   }
   if (t.has("replicate")) t.fail("replicate", "`replicate` copies a `from` state: it needs `from`");
-  s.count = t.integer_in("count", 1, 100000000);
+  s.count = t.integer_in("count", 1, kMaxParticles);
   s.radius_min = t.number_in("radius_min", 0.0, inf, std::nullopt, true);
   s.radius_max = t.number_in("radius_max", 0.0, inf, std::nullopt, true);
   if (s.radius_max < s.radius_min) t.fail("radius_max", "`radius_max` must not be below `radius_min`");

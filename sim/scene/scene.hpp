@@ -10,6 +10,10 @@
 
 namespace mm::sim {
 
+// The most particles a scene may make, by `count` or by `replicate`: more is a typo, which would
+// end in a bare std::bad_alloc rather than a message naming the key.
+inline constexpr std::int64_t kMaxParticles = 100000000;
+
 struct ParticleSpec {
   std::int64_t count = 0;
   double radius_min = 0.5, radius_max = 1.5;

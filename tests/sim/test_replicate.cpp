@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <stdexcept>
+#include <string>
 
 #include "csv_rows.hpp"
 #include "sim/engine/initial_packing.hpp"
@@ -93,5 +95,20 @@ TEST(Replicate, ADenseStateCopiedEightTimesHasTheSamePressureAndCoordination) {
     EXPECT_NEAR(std::stod(b.at("c")), std::stod(a.at("c")), 1e-12);
     EXPECT_EQ(std::stol(b.at("contacts")), 8 * std::stol(a.at("contacts")));
     EXPECT_NEAR(std::stod(b.at("e_elastic")), 8 * std::stod(a.at("e_elastic")), 1e-9 * std::stod(b.at("e_elastic")));
+  }
+}
+
+// replicate = 300 of 100 particles (2.7e9) ended in a bare std::bad_alloc: capped as `count` is.
+TEST(Replicate, MoreCopiesThanAScenesParticleCapAreRefusedNamingReplicate) {
+  ParticleSpec spec;
+  spec.count = 100;
+  const InitialState state = random_packing(spec, false);
+  try {
+    replicate(state, 300);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("[particles] replicate = 300"), std::string::npos) << m;
+    EXPECT_NE(m.find("2.7e+09 particles, more than the 100000000"), std::string::npos) << m;
   }
 }
