@@ -165,6 +165,7 @@ Eigen::VectorXd pressure_start(const WindowData& d, double lo, double phi_start)
 // Seeds for the coordination law (phi_J, C0, C1, beta): profile phi_J and beta, C0 and C1 linear.
 Eigen::VectorXd coordination_start(const WindowData& d, double lo, double phi_start) {
   Eigen::VectorXd best;
+  if (d.nu.size() < 4) return best;  // 4 parameters; and an empty window has no first point
   double best_rss = INFINITY;
   const auto n = static_cast<Eigen::Index>(d.nu.size());
   for (double phi : phi_candidates(lo, phi_start))
@@ -270,7 +271,10 @@ JammingEstimate fit_coordination_once(const JammingCurve& curve, FitWindow windo
   e.points = static_cast<int>(d.nu.size());
   const Eigen::VectorXd start = coordination_start(d, window.lo, phi_start);
   if (start.size() == 0) {
-    e.message = fmt::format("the {} points of the window are too few", e.points);
+    e.message = e.points < 4 ? fmt::format("the window {:.4g}-{:.4g} holds {} point(s) with a finite "
+                                           "coordination: too few for the law's 4 parameters",
+                                           window.lo, window.hi, e.points)
+                             : fmt::format("the {} points of the window are too few", e.points);
     return e;
   }
   const PhiMap map{true, d.nu.front()};

@@ -1,7 +1,9 @@
 // Every estimator recovers the known phi_J of synthetic curves within its stated uncertainty.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 
 #include "analysis/jamming/fit_report.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
@@ -141,6 +143,59 @@ TEST(JammingRecovery, CoordinationFitDropsAWindowPointBelowJamming) {
   EXPECT_GT(e.window.lo, 0.5995);
   EXPECT_NEAR(e.phi_j, 0.6, 1e-6);
   EXPECT_NEAR(e.parameters[3].value, 0.5, 1e-4);
+}
+
+// A window with fewer points than the coordination law's 4 parameters (none, one, or a finite
+// C on none of them) fails that fit with a reason; it used to read the first point of an empty
+// window (a null reference: a segfault of `micromacro jam`).
+TEST(JammingRecovery, WindowsWithTooFewPointsFailTheFitsWithAReason) {
+  const JammingCurve curve = testing::synthetic_curve(testing::kFrictionless, 0.5, 0.82, 400, {}, 5);
+  const FitWindow windows[] = {{0.9, 0.95}, {-1.0, -0.5}, {0.7, 0.7 + 1e-6}, {0.7, 0.7016}};
+  for (const FitWindow& w : windows) {
+    SCOPED_TRACE(fmt::format("window {}-{}", w.lo, w.hi));
+    const JammingEstimate c = fit_coordination_law(curve, w, w.lo, 0, 1);
+    EXPECT_FALSE(c.ok);
+    EXPECT_NE(c.message.find("too few"), std::string::npos) << c.message;
+    FitOptions fit;
+    fit.window = w;
+    fit.bootstrap = 0;
+    const auto all = estimate_jamming(curve, "all", {}, fit);
+    ASSERT_EQ(all.size(), 4u);
+    for (std::size_t k = 1; k < all.size(); ++k) EXPECT_FALSE(all[k].ok) << all[k].name;
+  }
+  JammingCurve no_c = curve;
+  std::fill(no_c.c.begin(), no_c.c.end(), kNaN);
+  FitOptions fit;
+  fit.bootstrap = 0;
+  const auto e = estimate_jamming(no_c, "joint", {}, fit);
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_FALSE(e[2].ok);
+  EXPECT_NE(e[2].message.find("holds 0 point(s)"), std::string::npos) << e[2].message;
+  EXPECT_FALSE(e[3].ok);
+}
+
+// Jamming at the top of the data: the default window holds a few points, and the variants that
+// start up to 0.01 higher hold one or none. Those variants fail and stay out of the spread.
+TEST(JammingRecovery, VariantWindowsWithTooFewPointsAreLeftOutOfTheSpread) {
+  const JammingCurve curve = testing::synthetic_curve(testing::kFrictionless, 0.5, 0.65, 400, {}, 5);
+  FitOptions fit;
+  fit.bootstrap = 0;
+  const auto all = estimate_jamming(curve, "all", {}, fit);
+  ASSERT_EQ(all.size(), 4u);
+  const JammingEstimate& c = all[2];
+  ASSERT_EQ(c.name, "coordination");
+  ASSERT_FALSE(c.window_variants.empty());
+  int failed = 0;
+  for (const WindowVariant& v : c.window_variants)
+    if (!v.ok) {
+      ++failed;
+      EXPECT_FALSE(v.message.empty());
+    }
+  EXPECT_GT(failed, 0);
+  // The spread is over the successful variants only: finite when one succeeded, else NaN.
+  const bool any_ok = std::any_of(c.window_variants.begin(), c.window_variants.end(),
+                                  [](const WindowVariant& v) { return v.ok; });
+  EXPECT_EQ(std::isfinite(c.window_spread), any_ok);
 }
 
 }  // namespace
