@@ -1,9 +1,11 @@
 #include "analysis/cli/jam_command.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 #include <memory>
 #include <sstream>
 
+#include "analysis/cli/finite_number.hpp"
 #include "analysis/cli/trajectory_options.hpp"
 #include "analysis/jamming/fit_report.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
@@ -24,8 +26,9 @@ FitWindow parse_window(const std::string& text) {
   std::istringstream in(text);
   double lo = 0, hi = 0;
   char comma = 0;
-  if (!(in >> lo >> comma >> hi) || comma != ',' || !(lo < hi) || !in.eof())
-    throw std::invalid_argument(fmt::format("--window `{}`: expected LO,HI with LO < HI", text));
+  if (!(in >> lo >> comma >> hi) || comma != ',' || !(lo < hi) || !in.eof() || !std::isfinite(lo) ||
+      !std::isfinite(hi))
+    throw std::invalid_argument(fmt::format("--window `{}`: expected LO,HI with LO < HI, both finite", text));
   return {lo, hi};
 }
 
@@ -66,16 +69,16 @@ void add_jam_command(CLI::App& app) {
   sub->add_option("--seed", j.fit.seed, "Seed of the bootstrap")->capture_default_str();
   sub->add_option("--window", opts->window, "Fit window LO,HI in nu (default: onset to onset + width)");
   sub->add_option("--window-width", j.fit.window_width, "Width of the default fit window")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(FiniteNumber)->check(CLI::PositiveNumber)->capture_default_str();
   sub->add_option("--phase", opts->phase,
                   "Use only the rows of this phase index (column `phase`); default: the phase of "
                   "the branch spanning the widest nu range");
   sub->add_flag("--all-phases", j.all_segments, "Use every phase of the branch together");
   sub->add_option("--floor-fraction", j.onset.floor_fraction,
                   "Lowest-nu fraction of the points that sets the noise floor")
-      ->check(CLI::Range(0.01, 0.9))->capture_default_str();
+      ->check(FiniteNumber)->check(CLI::Range(0.01, 0.9))->capture_default_str();
   sub->add_option("--floor-k", j.onset.floor_k, "Noise floor = median + k * MAD")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(FiniteNumber)->check(CLI::NonNegativeNumber)->capture_default_str();
   add_trajectory_options(*sub, opts->traj);
   sub->callback([opts] { run_jam_command(*opts); });
 }

@@ -142,5 +142,39 @@ TEST_F(JamCommand, AnyColumnNamesAndClearErrors) {
   EXPECT_NE(bad.output.find("no column `pressure`"), std::string::npos) << bad.output;
 }
 
+// Windows that hold too few points for the coordination law (jamming at the top of the data, so
+// that the variants starting up to 0.01 higher are nearly empty; a window outside the data; a
+// tiny width) make that fit fail with a reason: `jam` used to segfault there. A non-finite
+// option value is refused, naming the option.
+TEST_F(JamCommand, FewPointWindowsFailTheFitsAndNonFiniteOptionsAreRefused) {
+  const fs::path top = dir / "top.csv", fit = dir / "fit.json";
+  {
+    std::ofstream out(top);
+    out << "nu,p_star,c4_star\n";
+    const double pp[3] = {0.648, 0.35, -0.4}, pc[4] = {0.648, 6.0, 7.0, 0.5};
+    for (int i = 0; i < 400; ++i) {
+      const double nu = 0.5 + 0.15 * i / 399.0;
+      const double c4 = nu > 0.648 ? CoordinationLaw::value(nu, pc) : 6.0 - 30 * (0.648 - nu);
+      out << fmt::format("{:.8f},{:.8g},{:.6f}\n", nu, PressureLaw::value(nu, pp) + 2e-5 * ((i * 37) % 7 - 3), c4);
+    }
+  }
+  for (const std::string& args : {top.string(), top.string() + " --method coordination",
+                                 csv.string() + " --window 0.9,0.95", csv.string() + " --window -1,-0.5",
+                                 csv.string() + " --window-width 1e-6"}) {
+    SCOPED_TRACE(args);
+    const CommandResult r = run_jam_program(fmt::format("{} --bootstrap 0 --out {}", args, fit.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("coordination fit"), std::string::npos) << r.output;
+    // Outside the data the fit fails; at the top, its nearly empty variant windows do.
+    const std::string failure = args.starts_with(top.string()) ? "holds 0 point(s)" : "coordination fit: FAILED: ";
+    EXPECT_NE((slurp(fit) + r.output).find(failure), std::string::npos) << r.output;
+  }
+  for (const char* option : {"--window-width", "--floor-k", "--floor-fraction"}) {
+    const CommandResult r = run_jam_program(fmt::format("{} {} nan --out {}", csv.string(), option, fit.string()));
+    EXPECT_NE(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find(fmt::format("{}: `nan` is not a finite number", option)), std::string::npos) << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace mm::analysis
