@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <type_traits>
 
 namespace mm::analysis {
 
@@ -48,6 +49,18 @@ BranchSplit split_by_direction(const std::vector<double>& nu, double tolerance) 
 BranchSplit split_branches(const CsvTable& table, const std::string& nu, const std::string& kind) {
   if (table.has(kind) && !table.is_numeric(kind)) return split_by_phase_kind(table.text(kind));
   return split_by_direction(table.numbers(nu));
+}
+
+BranchSplit split_branches(const CsvTable& table, const std::vector<std::size_t>& rows,
+                           const std::string& nu, const std::string& kind) {
+  const auto pick = [&rows](const auto& column) {
+    std::remove_cvref_t<decltype(column)> out;
+    out.reserve(rows.size());
+    for (std::size_t r : rows) out.push_back(column[r]);
+    return out;
+  };
+  if (table.has(kind) && !table.is_numeric(kind)) return split_by_phase_kind(pick(table.text(kind)));
+  return split_by_direction(pick(table.numbers(nu)));
 }
 
 std::vector<std::vector<std::size_t>> contiguous_runs(const std::vector<std::size_t>& rows) {

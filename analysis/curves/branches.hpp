@@ -34,6 +34,11 @@ BranchSplit split_by_direction(const std::vector<double>& nu, double tolerance =
 // phase_kind when the table has that text column, otherwise d(nu) on column `nu`.
 BranchSplit split_branches(const CsvTable& table, const std::string& nu = "nu",
                            const std::string& kind = "phase_kind");
+// The same on the table rows `rows` only, as if the others were not there (the indices returned
+// are positions in `rows`): rows with a non-finite nu are left out this way, so that d(nu) across
+// one does not drop its neighbour as well and cut the branch in two.
+BranchSplit split_branches(const CsvTable& table, const std::vector<std::size_t>& rows,
+                           const std::string& nu = "nu", const std::string& kind = "phase_kind");
 
 // Contiguous runs of row indices (a cyclic protocol gives several runs per branch).
 std::vector<std::vector<std::size_t>> contiguous_runs(const std::vector<std::size_t>& rows);

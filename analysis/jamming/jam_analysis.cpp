@@ -56,9 +56,20 @@ JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport&
   const bool need_c = o.method == "coordination" || o.method == "joint";
   const std::vector<double>* c = nullptr;
   if (table.has(o.c_column) || need_c) c = &table.numbers(o.c_column);
-  const BranchSplit split = split_branches(table, o.phi_column, o.kind_column);
+  // Rows with a non-finite nu are left out before the split: in the d(nu) split one would also
+  // drop the row after it and cut a segment in two, of which only the wider would be kept.
+  std::vector<std::size_t> finite_nu;
+  for (std::size_t r = 0; r < nu.size(); ++r)
+    if (std::isfinite(nu[r])) finite_nu.push_back(r);
+  const BranchSplit split = split_branches(table, finite_nu, o.phi_column, o.kind_column);
   report.split_method = split.method;
-  std::vector<std::size_t> rows = split.rows(o.branch);
+  const std::vector<std::size_t>& positions = split.rows(o.branch);  // in finite_nu
+  const auto table_rows = [&finite_nu](const std::vector<std::size_t>& at) {
+    std::vector<std::size_t> out;
+    for (std::size_t k : at) out.push_back(finite_nu[k]);
+    return out;
+  };
+  std::vector<std::size_t> rows = table_rows(positions);
   // Segments of the branch: its phases when the table numbers them, else its contiguous runs.
   std::vector<std::vector<std::size_t>> segments;
   const bool numbered = table.has(o.phase_column) && table.is_numeric(o.phase_column);
@@ -69,7 +80,7 @@ JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport&
       segments.back().push_back(r);
     }
   } else {
-    segments = contiguous_runs(rows);
+    for (const auto& run : contiguous_runs(positions)) segments.push_back(table_rows(run));
   }
   report.segments = static_cast<int>(segments.size());
   if (o.phase) {

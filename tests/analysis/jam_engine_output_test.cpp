@@ -79,5 +79,28 @@ TEST(JamEngineOutput, WidestRunWithoutPhaseColumn) {
   EXPECT_NE(r.selection.find("rows 28-87"), std::string::npos) << r.selection;
 }
 
+// A non-finite nu says nothing about the direction of the branch: such rows are left out before
+// the d(nu) split. They used to make the split drop the row after them too, which cut the branch
+// into two segments of which only the wider was kept.
+TEST(JamEngineOutput, NonFiniteNuRowsDoNotSplitTheBranch) {
+  std::string text = "nu,p_star\n";
+  for (int i = 0; i <= 100; ++i) {
+    if (i == 40) text += "nan,0\n";
+    if (i == 70) text += "inf,0\n";
+    text += fmt::format("{},0\n", 0.5 + 0.003 * i);
+  }
+  const CsvTable table = CsvTable::parse(text, "<memory>");
+  JamOptions o;
+  JamReport r;
+  const JammingCurve curve = branch_curve(table, o, r);
+  EXPECT_EQ(r.split_method, "d(nu)");
+  EXPECT_EQ(r.segments, 1);
+  EXPECT_EQ(r.selection, "the whole branch");
+  EXPECT_EQ(r.rows, 101);
+  ASSERT_EQ(curve.nu.size(), 101u);
+  EXPECT_DOUBLE_EQ(curve.nu.front(), 0.5);
+  EXPECT_DOUBLE_EQ(curve.nu.back(), 0.8);
+}
+
 }  // namespace
 }  // namespace mm::analysis
