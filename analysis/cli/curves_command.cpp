@@ -8,6 +8,7 @@
 
 #include "analysis/cli/trajectory_options.hpp"
 #include "analysis/curves/macro_curves.hpp"
+#include "coarse/io/output_path.hpp"
 
 namespace mm::analysis {
 
@@ -20,6 +21,7 @@ struct CurvesCommandOptions {
 };
 
 void run_curves_command(const CurvesCommandOptions& c) {
+  coarse::io::check_output_path({"--out", c.out}, {{"input", c.input}, {"--contacts", c.traj.macro.read.contacts}});
   if (!c.overwrite && std::filesystem::exists(c.out))
     throw std::runtime_error(fmt::format("{} exists: refusing to overwrite it (use --overwrite)", c.out));
   const MacroOptions o = macro_options(c.traj);

@@ -9,6 +9,7 @@
 #include "analysis/cli/trajectory_options.hpp"
 #include "analysis/jamming/fit_report.hpp"
 #include "analysis/jamming/jam_analysis.hpp"
+#include "coarse/io/output_path.hpp"
 
 namespace mm::analysis {
 
@@ -33,6 +34,8 @@ FitWindow parse_window(const std::string& text) {
 }
 
 void run_jam_command(JamCommandOptions& o) {
+  coarse::io::check_output_path({"--out", o.jam.out},
+                                {{"input", o.jam.input}, {"--contacts", o.traj.macro.read.contacts}});
   o.jam.branch = parse_branch(o.branch);
   if (!o.window.empty()) o.jam.fit.window = parse_window(o.window);
   if (o.phase >= 0) o.jam.phase = o.phase;

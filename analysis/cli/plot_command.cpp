@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "analysis/plot/plot_script.hpp"
+#include "coarse/io/output_path.hpp"
 
 namespace mm::analysis {
 
@@ -27,9 +28,11 @@ void add_plot_command(CLI::App& app) {
       const auto parent = std::filesystem::path(o->observables).parent_path();
       prefix = parent.empty() ? std::string("./") : parent.string() + "/";
     }
+    constexpr const char* kFigures[] = {"pressure.png", "coordination.png", "fractions.png"};
+    for (const char* name : kFigures)
+      coarse::io::check_output_path({"--out", prefix + name}, {{"observables", o->observables}});
     run_plot_script({"run-curves", o->observables, prefix});
-    for (const char* name : {"pressure.png", "coordination.png", "fractions.png"})
-      fmt::print("wrote {}{}\n", prefix, name);
+    for (const char* name : kFigures) fmt::print("wrote {}{}\n", prefix, name);
   });
 }
 

@@ -7,6 +7,7 @@
 
 #include "coarse/fields/cg_run.hpp"
 #include "coarse/io/h5md_reader.hpp"
+#include "coarse/io/output_path.hpp"
 #include "coarse/io/trajectory_reader.hpp"
 #include "coarse/voronoi/power_cells.hpp"
 
@@ -47,6 +48,7 @@ std::array<int, 3> parse_grid(const std::string& text) {
 
 void run(const CgCommandOptions& c) {
   if (c.out.empty() && !c.global) throw std::invalid_argument("--out is required (or use --global)");
+  io::check_output_path({"--out", c.out}, {{"input", c.input}, {"--contacts", c.read.contacts}});
   CgRunOptions o;
   o.out = c.out;
   o.kernel = parse_kernel_type(c.kernel);

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "coarse/io/convert.hpp"
+#include "coarse/io/output_path.hpp"
 
 namespace mm::coarse {
 
@@ -29,6 +30,7 @@ void add_convert_command(CLI::App& app) {
   sub->add_flag("--keep-zero-force", o->read.keep_zero_force_contacts, "Keep contact rows whose force is exactly zero");
   sub->add_flag("--overwrite", o->overwrite, "Replace --out if it exists");
   sub->callback([o] {
+    io::check_output_path({"--out", o->out}, {{"input", o->input}, {"--contacts", o->read.contacts}});
     o->read.format = io::parse_dump_format(o->format);
     const io::ConvertReport r = io::convert_to_h5md(o->input, o->out, o->read, o->overwrite);
     fmt::print("wrote {}: {} frames of {} particles, {} contacts in all (input format {})\n", o->out, r.frames,

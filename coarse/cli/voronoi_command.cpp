@@ -12,6 +12,7 @@
 #include <unistd.h>
 #endif
 
+#include "coarse/io/output_path.hpp"
 #include "coarse/voronoi/voronoi_file.hpp"
 
 namespace mm::coarse {
@@ -64,6 +65,7 @@ void heap_on_huge_pages() {
 }
 
 void run_voronoi(const VoronoiOptions& o) {
+  io::check_output_path({"--out", o.out}, {{"input", o.input}});
   heap_on_huge_pages();
   const VoronoiFileSummary s = voronoi_file(o.input, o.frame, o.out, method_named(o.method));
   fmt::print("wrote {} ({} particles, {} hidden, method {})\n", o.out, s.particles, s.hidden, s.method);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "analysis/plot/plot_script.hpp"
+#include "coarse/io/output_path.hpp"
 #include "sim/contact/force_curve.hpp"
 #include "sim/scene/contact_section.hpp"
 
@@ -53,7 +54,15 @@ std::pair<double, double> parse_radii(const std::string& text) {
   return {a1, a2};
 }
 
+// The PNG that goes beside the CSV.
+std::string png_path(const std::string& out) {
+  return std::filesystem::path(out).replace_extension(".png").string();
+}
+
 void run_contact_curve(const ContactCurveOptions& o) {
+  const std::vector<coarse::io::NamedPath> inputs{{"--scene", o.scene}, {"--overlaps", o.overlaps}};
+  coarse::io::check_output_path({"--out", o.out}, inputs);
+  if (!o.no_plot) coarse::io::check_output_path({"the plot of --out", png_path(o.out)}, inputs);
   const toml::value scene = parse_toml_file(o.scene);
   if (!scene.contains("contact"))
     throw SceneError(fmt::format("scene file {}: no [contact] table", o.scene));
@@ -73,7 +82,7 @@ void run_contact_curve(const ContactCurveOptions& o) {
   std::filesystem::rename(tmp, o.out);
   fmt::print("wrote {} ({} points)\n", o.out, force.size());
   if (!o.no_plot) {
-    const std::string png = std::filesystem::path(o.out).replace_extension(".png").string();
+    const std::string png = png_path(o.out);
     analysis::run_plot_script(
         {"contact-curve", o.out, png, fmt::format("{:g}", params.k1()),
          fmt::format("{:g}", params.k2hat()), fmt::format("{:g}", params.kc())});

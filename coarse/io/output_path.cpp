@@ -1,0 +1,44 @@
+#include "coarse/io/output_path.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <stdexcept>
+#include <system_error>
+
+namespace mm::coarse::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// weakly_canonical without throwing: an unreadable parent falls back to the absolute path.
+fs::path comparable(const std::string& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(p, ec);
+  if (ec) c = fs::absolute(p, ec).lexically_normal();
+  return c;
+}
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool same = fs::equivalent(a, b, ec);
+    if (!ec) return same;
+  }
+  return comparable(a) == comparable(b);
+}
+
+void check_output_path(const NamedPath& out, const std::vector<NamedPath>& inputs) {
+  if (out.path.empty()) return;
+  std::error_code ec;
+  if (fs::is_directory(out.path, ec))
+    throw std::invalid_argument(fmt::format("{} {} is a directory: give the file to write", out.option, out.path));
+  for (const NamedPath& in : inputs)
+    if (!in.path.empty() && same_file(out.path, in.path))
+      throw std::invalid_argument(fmt::format("{} {} is the same file as the {} {}: refusing to replace an input",
+                                              out.option, out.path, in.option, in.path));
+}
+
+}  // namespace mm::coarse::io
