@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "analysis/jamming/jamming_laws.hpp"
+#include "../common/run_command.hpp"
 
 namespace mm::analysis {
 namespace {
@@ -41,19 +42,10 @@ void write_observables(const fs::path& path) {
   for (int i = 1; i <= 300; ++i) row(3, "decompress", 0.82 - 0.32 * i / 300.0, 0.630);
 }
 
-struct CommandResult {
-  int status;
-  std::string output;
-};
+using mm::test::CommandResult;
 
 CommandResult run_jam_program(const std::string& args) {
-  const std::string cmd = std::string(MM_BINARY) + " jam " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), buf.size(), pipe)) output += buf.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  return {status, output};
+  return mm::test::run_command(std::string(MM_BINARY) + " jam " + args);
 }
 
 std::string slurp(const fs::path& p) {

@@ -3,32 +3,22 @@
 // replaced one by one until the bad column was reached, and the error was a Python traceback).
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "../common/run_command.hpp"
 #include "../common/temp_path.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandResult {
-  int status;
-  std::string output;
-};
+using mm::test::CommandResult;
 
 CommandResult run_plot(const fs::path& csv) {
-  const std::string cmd = std::string(MM_BINARY) + " plot '" + csv.string() + "' 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), buf.size(), pipe)) output += buf.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  return {status, output};
+  return mm::test::run_command(std::string(MM_BINARY) + " plot '" + csv.string() + "'");
 }
 
 std::string slurp(const fs::path& p) {
