@@ -126,9 +126,34 @@ JammingCurve branch_curve(const CsvTable& table, const JamOptions& o, JamReport&
   return curve;
 }
 
+namespace {
+
+// A phi_J below every nu of the branch is extrapolated: the data do not reach below jamming (a
+// compression that starts jammed), and the fit's sigma, a few 1e-4 there, does not show it.
+void refuse_below_the_data(JammingEstimate& e, const JammingCurve& curve) {
+  if (!e.ok || curve.nu.empty() || !(e.phi_j < curve.nu.front())) return;
+  e.ok = false;
+  e.message = fmt::format("phi_J = {:.4f} lies below the branch's first point (nu = {:.4f}): the branch does not "
+                          "reach below jamming, and the fit extrapolates",
+                          e.phi_j, curve.nu.front());
+}
+
+std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, const std::string& method,
+                                                    const OnsetOptions& onset_options, const FitOptions& fit);
+
+}  // namespace
+
 std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const std::string& method,
-                                              const OnsetOptions& onset_options,
-                                              const FitOptions& fit) {
+                                              const OnsetOptions& onset_options, const FitOptions& fit) {
+  std::vector<JammingEstimate> out = estimates_of_the_curve(curve, method, onset_options, fit);
+  for (JammingEstimate& e : out) refuse_below_the_data(e, curve);
+  return out;
+}
+
+namespace {
+
+std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, const std::string& method,
+                                                    const OnsetOptions& onset_options, const FitOptions& fit) {
   static const char* kMethods[] = {"onset", "pressure", "coordination", "joint", "all"};
   if (std::find_if(std::begin(kMethods), std::end(kMethods),
                    [&](const char* m) { return method == m; }) == std::end(kMethods))
@@ -198,6 +223,8 @@ std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const s
   }
   return out;
 }
+
+}  // namespace
 
 JamReport run_jam(const JamOptions& options) {
   JamReport report;

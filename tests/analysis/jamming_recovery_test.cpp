@@ -127,6 +127,30 @@ TEST(JammingRecovery, FailedEstimatorsAreReportedNotHidden) {
   EXPECT_EQ(json.find("nan"), std::string::npos);  // JSON has no NaN: null
 }
 
+// A branch that starts jammed cannot place phi_J: the fits used to extrapolate below the data
+// with a sigma of a few 1e-4 (0.6461 +- 0.0010 from data starting at 0.66, truth 0.648). Any
+// estimate below the branch's first point now fails, saying so; the same curve from below
+// jamming still gives every estimate.
+TEST(JammingRecovery, ABranchThatStartsJammedGivesNoPhiJBelowItsData) {
+  const testing::SyntheticLaw law = testing::kFrictionless;
+  const double first = law.phi_j + 0.012;
+  const JammingCurve curve = testing::synthetic_curve(law, first, 0.82, 300, {}, 7);
+  const auto estimates = estimate_jamming(curve, "all", {}, {});
+  ASSERT_EQ(estimates.size(), 4u);
+  int below = 0;
+  for (const auto& e : estimates) {
+    SCOPED_TRACE(summary_line(e));
+    if (e.ok) {
+      EXPECT_GE(e.phi_j, curve.nu.front());  // whatever is reported lies within the data
+    } else if (e.message.find("lies below the branch's first point") != std::string::npos) {
+      ++below;
+    }
+  }
+  EXPECT_GE(below, 2);  // the pressure and joint fits at least, which extrapolated
+  const JammingCurve full = testing::synthetic_curve(law, 0.5, 0.82, 400, {}, 7);
+  for (const auto& e : estimate_jamming(full, "all", {}, {})) EXPECT_TRUE(e.ok) << summary_line(e);
+}
+
 TEST(JammingRecovery, CoordinationFitDropsAWindowPointBelowJamming) {
   // Exact law above phi_J = 0.6; the window starts at one unjammed point (C0 - 0.3) below it.
   JammingCurve curve;
