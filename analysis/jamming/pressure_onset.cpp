@@ -42,6 +42,9 @@ double rise_width(const JammingCurve& curve, long first, double quiet_level) {
   if (!(slope > 0)) return kNaN;
   const double intercept = (sy - slope * sx) / n;
   const double nu_zero = (quiet_level - intercept) / slope;
+  // A line that reaches the quiet level only below the data is not a rise but a step (the points
+  // after the onset flat): its "width" was any number, up to 6e10 on a step function.
+  if (!(nu_zero >= curve.nu.front())) return kNaN;
   return std::max(0.0, curve.nu[i0] - nu_zero);
 }
 
@@ -126,6 +129,9 @@ JammingEstimate pressure_onset(const JammingCurve& curve, const OnsetOptions& op
   e.message = fmt::format("floor = median + {:g} MAD of the lowest {:g}% of the points; {} points "
                           "in a row above it", options.floor_k, 100 * options.floor_fraction,
                           options.consecutive);
+  if (!std::isfinite(e.rise_width))
+    e.message += "; no rise width (the pressure does not rise along a line from the quiet level "
+                 "within the data, e.g. a step): sigma is without it";
   return e;
 }
 

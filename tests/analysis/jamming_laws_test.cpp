@@ -123,5 +123,22 @@ TEST(PressureOnset, OnsetLiesBetweenTheLastQuietAndTheFirstLoadedPoint) {
   EXPECT_DOUBLE_EQ(e.floor_spread, 0.0);
 }
 
+// A step in P* has no rise to measure: the line through the flat points after it reached the
+// quiet level far below the data, and sigma came out as 6e10. Now the rise width is left out,
+// and the message says so.
+TEST(PressureOnset, AStepHasNoRiseWidthAndAFiniteSigma) {
+  JammingCurve curve;
+  for (int i = 0; i < 100; ++i) {
+    curve.nu.push_back(0.5 + 0.002 * i);
+    curve.p.push_back(i < 60 ? 1e-6 * ((i * 7) % 5) : 0.01 + 1e-9 * ((i * 3) % 7));
+  }
+  const JammingEstimate e = pressure_onset(curve);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NEAR(e.phi_j, 0.5 + 0.002 * 59.5, 1e-12);
+  EXPECT_TRUE(std::isnan(e.rise_width)) << e.rise_width;
+  EXPECT_NEAR(e.sigma, 0.002 / std::sqrt(12.0), 1e-12);
+  EXPECT_NE(e.message.find("no rise width"), std::string::npos) << e.message;
+}
+
 }  // namespace
 }  // namespace mm::analysis
