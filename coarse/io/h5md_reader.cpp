@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -429,6 +430,14 @@ H5mdReader::Series H5mdReader::read_observable(const std::string& name) const {
   out.step = r.read_sampling<std::int64_t>(g + "/step", H5T_NATIVE_INT64, 0, len);
   out.time = r.read_sampling<double>(g + "/time", H5T_NATIVE_DOUBLE, 0, len);
   return out;
+}
+
+bool has_hdf5_signature(const std::string& path) {
+  static constexpr char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  char head[8] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(head, sizeof head);
+  return in.gcount() == sizeof head && std::equal(head, head + sizeof head, signature);
 }
 
 bool is_h5md_file(const std::string& path) {

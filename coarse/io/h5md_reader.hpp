@@ -56,4 +56,8 @@ class H5mdReader {
 // writer that has not started SWMR writing counts as H5MD (H5mdReader then reports the lock).
 bool is_h5md_file(const std::string& path);
 
+// Whether the file starts with HDF5's 8-byte signature (where our writers and most others put the
+// superblock); false for a file that cannot be read. Says nothing of whether HDF5 can open it.
+bool has_hdf5_signature(const std::string& path);
+
 }  // namespace mm::coarse

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
@@ -70,15 +71,8 @@ std::vector<std::string> expand_pattern(const std::string& pattern) {
 
 DumpFormat detect_format(const std::string& path) {
   const std::string first = expand_pattern(path).front();
-  {
-    FILE* raw = std::fopen(first.c_str(), "rb");
-    if (!raw) throw ParseError(fmt::format("{}: cannot open", first));
-    unsigned char sig[8] = {0};
-    const std::size_t got = std::fread(sig, 1, 8, raw);
-    std::fclose(raw);
-    static const unsigned char hdf5[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-    if (got == 8 && std::equal(sig, sig + 8, hdf5)) return DumpFormat::h5md;
-  }
+  if (!std::ifstream(first, std::ios::binary)) throw ParseError(fmt::format("{}: cannot open", first));
+  if (has_hdf5_signature(first)) return DumpFormat::h5md;
   TextSource src(first);
   std::string_view line;
   std::vector<std::string_view> tok;

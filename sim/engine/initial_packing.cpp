@@ -233,11 +233,7 @@ namespace {
 // HDF5 by its 8-byte signature or its name: such a file is never a LAMMPS data file, and the
 // text reader's complaint about a damaged one would mislead.
 bool looks_like_hdf5(const std::string& path) {
-  static constexpr char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-  char head[8] = {};
-  std::ifstream in(path, std::ios::binary);
-  in.read(head, sizeof head);
-  if (in.gcount() == sizeof head && std::equal(head, head + sizeof head, signature)) return true;
+  if (coarse::has_hdf5_signature(path)) return true;
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   return ext == ".h5" || ext == ".hdf5" || ext == ".h5md";
