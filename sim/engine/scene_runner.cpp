@@ -82,10 +82,11 @@ PhasePlan plan_phase(const Phase& ph, std::size_t index, double nu0, double dt, 
 }
 
 // Plans every phase from the volume fraction the ones before it reach, before anything is
-// written: a phase of too many steps (a strain rate's, known only from the state) is refused now.
+// written: a phase of too many steps (a strain rate's, known only from the state) is refused now,
+// and so is a first phase in the wrong direction (its nu is the state's, not a prediction).
 void check_phase_lengths(const Scene& scene, double nu, double dt) {
   for (std::size_t i = 0; i < scene.protocol.size(); ++i) {
-    const PhasePlan plan = plan_phase(scene.protocol[i], i, nu, dt, true);
+    const PhasePlan plan = plan_phase(scene.protocol[i], i, nu, dt, /*predict=*/i > 0);
     nu *= std::exp(-3.0 * plan.strain_rate * static_cast<double>(plan.steps) * dt);  // nu ~ L^-3
   }
 }
@@ -263,10 +264,9 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                    checkpoint_path.c_str(), checkpoint.threads, omp_get_max_threads(), checkpoint.threads);
   }
 
-  // An earlier run's files go only now, when the new one has read its state and can start its
-  // first phase: a scene that fails before (a bad `from`, a first phase in the wrong direction)
-  // leaves them as they were.
-  if (!options.resume) (void)plan_phase(scene.protocol.front(), 0, system.volume_fraction(), system.dt());
+  // An earlier run's files go only now, when the new one has read its state and planned its
+  // phases (check_phase_lengths): a scene that fails before (a bad `from`, a first phase in the
+  // wrong direction) leaves them as they were.
   if (options.overwrite) fs::remove(checkpoint_path);  // never resume into a stale checkpoint
   coarse::H5mdWriterOptions wopt;
   wopt.overwrite = options.overwrite;
