@@ -139,20 +139,6 @@ void refuse_below_the_data(JammingEstimate& e, const JammingCurve& curve) {
 }
 
 std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, const std::string& method,
-                                                    const OnsetOptions& onset_options, const FitOptions& fit);
-
-}  // namespace
-
-std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const std::string& method,
-                                              const OnsetOptions& onset_options, const FitOptions& fit) {
-  std::vector<JammingEstimate> out = estimates_of_the_curve(curve, method, onset_options, fit);
-  for (JammingEstimate& e : out) refuse_below_the_data(e, curve);
-  return out;
-}
-
-namespace {
-
-std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, const std::string& method,
                                                     const OnsetOptions& onset_options, const FitOptions& fit) {
   static const char* kMethods[] = {"onset", "pressure", "coordination", "joint", "all"};
   if (std::find_if(std::begin(kMethods), std::end(kMethods),
@@ -225,6 +211,13 @@ std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, c
 }
 
 }  // namespace
+
+std::vector<JammingEstimate> estimate_jamming(const JammingCurve& curve, const std::string& method,
+                                              const OnsetOptions& onset_options, const FitOptions& fit) {
+  std::vector<JammingEstimate> out = estimates_of_the_curve(curve, method, onset_options, fit);
+  for (JammingEstimate& e : out) refuse_below_the_data(e, curve);
+  return out;
+}
 
 JamReport run_jam(const JamOptions& options) {
   JamReport report;
