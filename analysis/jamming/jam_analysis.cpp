@@ -153,11 +153,19 @@ std::vector<JammingEstimate> estimates_of_the_curve(const JammingCurve& curve, c
   const bool user_window = std::isfinite(fit.window.lo) && std::isfinite(fit.window.hi);
   double anchor = user_window ? fit.window.lo : onset.phi_j;
   std::string note;
+  // Without a quiet floor the branch starts in jamming's rise: the fits can still place phi_J
+  // from its first point (or fail as extrapolating, below, when it starts jammed).
+  const bool from_first_point = !user_window && onset.floor_rises && !curve.nu.empty();
+  if (from_first_point) {
+    anchor = curve.nu.front();
+    note = "; window from the branch's first point: the onset has no quiet floor";
+  }
   if (!user_window && std::isfinite(anchor)) {
     const auto [moved, moves] = window_anchor(curve, anchor, fit);
     if (moves > 0)
-      note = fmt::format("; window moved up from the onset {:.4f} to {:.4f}, where the pressure "
-                         "fit's phi_J and the window start agree", anchor, moved);
+      note += fmt::format("; window moved up from the {} {:.4f} to {:.4f}, where the pressure "
+                          "fit's phi_J and the window start agree",
+                          from_first_point ? "first point" : "onset", anchor, moved);
     anchor = moved;
   }
   if (!std::isfinite(anchor)) {

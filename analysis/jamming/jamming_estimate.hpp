@@ -65,6 +65,7 @@ struct JammingEstimate {
   double noise_floor = kNaN;
   double floor_spread = kNaN;  // (max - min)/2 of the onset over the floor variants
   double rise_width = kNaN;    // detection delay: onset point minus the rise's zero crossing
+  bool floor_rises = false;    // failed because P* already rises through the floor's points
   std::vector<FloorVariant> floor_variants;
 };
 

@@ -18,10 +18,41 @@ double median(std::vector<double> v) {
 
 struct Onset {
   bool ok = false;
+  bool floor_rises = false;  // the floor's points are not quiet (see floor_rise)
   double floor = kNaN, phi = kNaN, spacing = kNaN;
   long index = -1;  // first point above the floor
   std::string message;
 };
+
+std::size_t floor_points(std::size_t n, double fraction) {
+  return std::min(n, std::max<std::size_t>(
+      5, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(n)))));
+}
+
+// Why the lowest points are no noise floor, or "" when they are. A branch that starts at or just
+// below jamming has only the pressure's rise there, and a floor set on it put the onset anywhere
+// in the rise (0.69 +- 0.08 on a branch from 0.64 with phi_J = 0.648). A floor is quiet: P* does
+// not climb through it by more than 1 % of the branch's range (real unjammed floors: <= 0.2 %;
+// a cooling gas falls), nor by more than 5 sigma of its point-to-point noise (pure noise).
+std::string floor_rise(const JammingCurve& curve, double fraction) {
+  const std::vector<double>& p = curve.p;
+  const std::size_t m = floor_points(p.size(), fraction);
+  const std::size_t third = std::max<std::size_t>(1, m / 3);
+  const double first = median(std::vector<double>(p.begin(), p.begin() + static_cast<long>(third)));
+  const double last = median(std::vector<double>(p.begin() + static_cast<long>(m - third),
+                                                 p.begin() + static_cast<long>(m)));
+  const auto [lo, hi] = std::minmax_element(p.begin(), p.end());
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < m; ++i) steps.push_back(std::abs(p[i] - p[i - 1]));
+  // Successive differences see the noise, not the trend; sd of a difference is sqrt(2) sigma.
+  const double noise = 1.4826 * median(steps) / std::sqrt(2.0);
+  const double rise = last - first, range = *hi - *lo;
+  if (!(rise > 0.01 * range && rise > 5 * noise)) return "";
+  return fmt::format("the lowest {:g}% of the points (nu {:.4f}-{:.4f}) are not a noise floor: P* rises "
+                     "through them by {:.3g}, {:.1f}% of the branch's range; the branch starts at or "
+                     "just below jamming (a smaller --floor-fraction, or --window for the fits)",
+                     100 * fraction, curve.nu.front(), curve.nu[m - 1], rise, 100 * rise / range);
+}
 
 // How far above the zero-pressure level the onset was detected, in nu: the detected point minus
 // the nu where a straight line through it and the next points (10 in all) reaches the median of
@@ -51,6 +82,11 @@ double rise_width(const JammingCurve& curve, long first, double quiet_level) {
 Onset find_onset(const JammingCurve& curve, double fraction, double k, int consecutive) {
   Onset o;
   o.floor = pressure_noise_floor(curve.p, fraction, k);
+  o.message = floor_rise(curve, fraction);
+  if (!o.message.empty()) {
+    o.floor_rises = true;
+    return o;
+  }
   const long i = first_above_floor(curve.p, o.floor, consecutive);
   if (i < 0) {
     o.message = fmt::format("P* never rises above the noise floor {:.3g}", o.floor);
@@ -71,8 +107,7 @@ Onset find_onset(const JammingCurve& curve, double fraction, double k, int conse
 
 double pressure_noise_floor(const std::vector<double>& p, double fraction, double k) {
   if (p.empty()) return kNaN;
-  const auto n = std::min(p.size(), std::max<std::size_t>(
-      5, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(p.size())))));
+  const std::size_t n = floor_points(p.size(), fraction);
   const std::vector<double> low(p.begin(), p.begin() + static_cast<long>(n));
   const double m = median(low);
   std::vector<double> dev(low.size());
@@ -114,6 +149,7 @@ JammingEstimate pressure_onset(const JammingCurve& curve, const OnsetOptions& op
     }
   if (!main.ok) {
     e.message = main.message;
+    e.floor_rises = main.floor_rises;
     return e;
   }
   e.ok = true;

@@ -151,6 +151,39 @@ TEST(JammingRecovery, ABranchThatStartsJammedGivesNoPhiJBelowItsData) {
   for (const auto& e : estimate_jamming(full, "all", {}, {})) EXPECT_TRUE(e.ok) << summary_line(e);
 }
 
+// A branch that starts just below jamming (0.008 below, 13 of its 300 points) has no quiet floor:
+// its lowest 15 % climb the rise, and a floor set on them put the onset at 0.6909 +- 0.0842
+// (truth 0.648), and the fits' default window from there. The onset now fails, saying why, and
+// the fits start from the branch's first point and recover phi_J; a branch that starts jammed
+// gets no onset either.
+TEST(JammingRecovery, ABranchWithoutAQuietFloorGetsNoOnsetButItsFits) {
+  const testing::SyntheticLaw law = testing::kFrictionless;
+  const JammingCurve curve = testing::synthetic_curve(law, law.phi_j - 0.008, 0.82, 300, {}, 7);
+  const auto estimates = estimate_jamming(curve, "all", {}, {});
+  ASSERT_EQ(estimates.size(), 4u);
+  EXPECT_FALSE(estimates[0].ok) << summary_line(estimates[0]);
+  EXPECT_TRUE(estimates[0].floor_rises);
+  EXPECT_NE(estimates[0].message.find("are not a noise floor"), std::string::npos) << estimates[0].message;
+  for (std::size_t k = 1; k < estimates.size(); ++k) {
+    const JammingEstimate& e = estimates[k];
+    SCOPED_TRACE(summary_line(e));
+    ASSERT_TRUE(e.ok) << e.message;
+    EXPECT_NE(e.message.find("window from the branch's first point"), std::string::npos);
+    EXPECT_LT(std::abs(e.phi_j - law.phi_j), 3 * std::sqrt(e.sigma * e.sigma + e.window_spread * e.window_spread));
+  }
+  const JammingCurve jammed = testing::synthetic_curve(law, law.phi_j + 0.012, 0.82, 300, {}, 7);
+  const JammingEstimate onset = estimate_jamming(jammed, "onset", {}, {})[0];
+  EXPECT_FALSE(onset.ok) << summary_line(onset);
+  EXPECT_TRUE(onset.floor_rises);
+  // A floor that is noise, or a cooling gas whose pressure falls, is still a floor.
+  const JammingCurve quiet = testing::synthetic_curve(law, 0.5, 0.6, 100, {}, 2);
+  EXPECT_FALSE(estimate_jamming(quiet, "onset", {}, {})[0].floor_rises);
+  JammingCurve cooling = testing::synthetic_curve(law, 0.3, 0.82, 400, {}, 3);
+  for (std::size_t i = 0; i < cooling.p.size(); ++i) cooling.p[i] += 0.03 * std::exp(-cooling.nu[i] / 0.01 + 30);
+  const JammingEstimate cooled = estimate_jamming(cooling, "onset", {}, {})[0];
+  EXPECT_FALSE(cooled.floor_rises) << cooled.message;
+}
+
 TEST(JammingRecovery, CoordinationFitDropsAWindowPointBelowJamming) {
   // Exact law above phi_J = 0.6; the window starts at one unjammed point (C0 - 0.3) below it.
   JammingCurve curve;
