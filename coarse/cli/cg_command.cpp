@@ -1,11 +1,13 @@
 #include "coarse/cli/cg_command.hpp"
 
+#include <filesystem>
 #include <fmt/format.h>
 
 #include <memory>
 #include <sstream>
 
 #include "coarse/fields/cg_run.hpp"
+#include "coarse/fields/fields_h5.hpp"
 #include "coarse/io/h5md_reader.hpp"
 #include "coarse/io/output_path.hpp"
 #include "coarse/io/trajectory_reader.hpp"
@@ -48,7 +50,15 @@ std::array<int, 3> parse_grid(const std::string& text) {
 
 void run(const CgCommandOptions& c) {
   if (c.out.empty() && !c.global) throw std::invalid_argument("--out is required (or use --global)");
-  io::check_output_path({"--out", c.out}, {{"input", c.input}, {"--contacts", c.read.contacts}});
+  const std::vector<io::NamedPath> inputs{{"input", c.input}, {"--contacts", c.read.contacts}};
+  io::check_output_path({"--out", c.out}, inputs);
+  if (!c.out.empty() && std::filesystem::path(c.out).extension() != ".csv") {
+    const std::string xdmf = fields_xdmf_path(c.out);
+    if (xdmf == c.out)
+      throw std::invalid_argument(fmt::format("--out {}: the grid's fields go to an HDF5 file and its "
+                                              ".xdmf is written beside it: give fields.h5", c.out));
+    io::check_output_path({fmt::format("the .xdmf of --out {}:", c.out), xdmf}, inputs);
+  }
   CgRunOptions o;
   o.out = c.out;
   o.kernel = parse_kernel_type(c.kernel);

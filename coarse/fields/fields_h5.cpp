@@ -113,7 +113,15 @@ std::string xdmf_text(const std::string& h5_name, const CgFields& f, const Field
 
 }  // namespace
 
+std::string fields_xdmf_path(const std::string& path) {
+  return std::filesystem::path(path).replace_extension(".xdmf").string();
+}
+
 std::string write_fields_h5(const std::string& path, const CgFields& f, const FieldsMetadata& meta) {
+  if (fields_xdmf_path(path) == path)
+    throw std::invalid_argument(fmt::format("{}: the fields' HDF5 file would be overwritten by the .xdmf "
+                                            "written beside it: give the fields file another extension "
+                                            "(fields.h5)", path));
   const std::string tmp = path + ".tmp";
   {
     Writer w(tmp, path);
@@ -150,7 +158,7 @@ std::string write_fields_h5(const std::string& path, const CgFields& f, const Fi
   }
   std::filesystem::rename(tmp, path);
   const std::filesystem::path p(path);
-  const std::string xdmf = std::filesystem::path(path).replace_extension(".xdmf").string();
+  const std::string xdmf = fields_xdmf_path(path);
   std::ofstream out(xdmf);
   out << xdmf_text(p.filename().string(), f, meta);
   if (!out) throw std::runtime_error(xdmf + ": write failed");

@@ -25,7 +25,12 @@ struct FieldsMetadata {
   std::vector<long long> steps;
 };
 
+// The .xdmf that write_fields_h5 puts beside `path`: its extension replaced by .xdmf.
+std::string fields_xdmf_path(const std::string& path);
+
 // Writes `path` (through a temporary file, renamed when complete) and the .xdmf beside it.
+// Throws before writing when `path` is its own .xdmf (an `.xdmf` output would be overwritten by
+// the text that points into it).
 // Errors name the file and the dataset. Returns the .xdmf path.
 std::string write_fields_h5(const std::string& path, const CgFields& fields, const FieldsMetadata& meta);
 

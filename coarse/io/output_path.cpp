@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "coarse/io/text_source.hpp"
+#include "coarse/io/trajectory_reader.hpp"
+
 namespace mm::coarse::io {
 
 namespace fs = std::filesystem;
@@ -17,6 +20,17 @@ fs::path comparable(const std::string& p) {
   fs::path c = fs::weakly_canonical(p, ec);
   if (ec) c = fs::absolute(p, ec).lexically_normal();
   return c;
+}
+
+// The files an input names: a pattern's matches (dump.*.txt), as the readers expand it. A
+// pattern that matches nothing, or a bad one, is left to the reader to report.
+std::vector<std::string> files_of(const std::string& input) {
+  if (input.find('*') == std::string::npos) return {input};
+  try {
+    return expand_pattern(input);
+  } catch (const ParseError&) {
+    return {input};
+  }
 }
 
 }  // namespace
@@ -35,10 +49,14 @@ void check_output_path(const NamedPath& out, const std::vector<NamedPath>& input
   std::error_code ec;
   if (fs::is_directory(out.path, ec))
     throw std::invalid_argument(fmt::format("{} {} is a directory: give the file to write", out.option, out.path));
-  for (const NamedPath& in : inputs)
-    if (!in.path.empty() && same_file(out.path, in.path))
-      throw std::invalid_argument(fmt::format("{} {} is the same file as the {} {}: refusing to replace an input",
-                                              out.option, out.path, in.option, in.path));
+  for (const NamedPath& in : inputs) {
+    if (in.path.empty()) continue;
+    for (const std::string& file : files_of(in.path))
+      if (same_file(out.path, file))
+        throw std::invalid_argument(fmt::format(
+            "{} {} is the same file as the {} {}{}: refusing to replace an input", out.option, out.path,
+            in.option, in.path, file == in.path ? "" : fmt::format(" (its file {})", file)));
+  }
 }
 
 }  // namespace mm::coarse::io

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../common/temp_path.hpp"
+#include "coarse/fields/fields_h5.hpp"
 #include "coarse/io/convert.hpp"
 #include "coarse/io/output_path.hpp"
 
@@ -65,6 +66,14 @@ TEST(OutputPath, RefusesAnInputOrADirectoryNamingThem) {
   }
   EXPECT_NO_THROW(io::check_output_path({"--out", (dir / "out.csv").string()}, {{"input", in.string()}}));
   EXPECT_NO_THROW(io::check_output_path({"--out", ""}, {{"input", in.string()}}));  // no --out
+}
+
+// The library refuses it too, before writing: its .xdmf would be written over the fields.
+TEST(OutputPath, FieldsFileThatIsItsOwnXdmfIsRefused) {
+  const mm::test::TempDir dir("mm_output_path_xdmf");
+  EXPECT_EQ(fields_xdmf_path((dir / "f.h5").string()), (dir / "f.xdmf").string());
+  EXPECT_THROW(write_fields_h5((dir / "f.xdmf").string(), CgFields{}, FieldsMetadata{}), std::invalid_argument);
+  EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
 // Each subcommand on copies of real inputs, with --out naming one of them or a directory.
@@ -126,6 +135,26 @@ TEST_F(EveryCommand, RefusesAnOutThatIsOneOfItsInputs) {
   expect_refused("contact-curve --scene curve.png --radii 1,1 --overlaps overlaps.csv --out curve.csv",
                  "the plot of --out curve.png " + same + " --scene curve.png");
   expect_refused("plot pressure.png --out ./", same + " observables pressure.png");
+}
+
+// An input pattern stands for the files it matches, and cg's .xdmf is an output too. Both were
+// compared as written: `cg 'dump.*.txt' --out dump.14500.txt` replaced that frame by the fields,
+// and `--out f.xdmf` wrote the fields, then the .xdmf over them.
+TEST_F(EveryCommand, RefusesAPatternsFileAndCgsXdmf) {
+  for (const char* frame : {"dump.14500.txt", "dump.15000.txt"}) {
+    fs::copy_file(data(std::string("lammps/frames/") + frame), dir / frame);
+    before[frame] = slurp(dir / frame);
+  }
+  fs::copy_file(dir / "atoms.dump", dir / "atoms.xdmf");
+  before["atoms.xdmf"] = slurp(dir / "atoms.xdmf");
+  const std::string same = "is the same file as the";
+  expect_refused("cg 'dump.*.txt' --out dump.14500.txt --radius 0.5 --density 1",
+                 same + " input dump.*.txt (its file ./dump.14500.txt)");
+  expect_refused("convert 'dump.*.txt' --out ./dump.15000.txt --radius 0.5 --density 1 --overwrite",
+                 same + " input dump.*.txt (its file ./dump.15000.txt)");
+  expect_refused("cg atoms.dump --contacts 'dump.*.txt' --out dump.15000.txt", same + " --contacts dump.*.txt");
+  expect_refused("cg atoms.dump --out fields.xdmf", "--out fields.xdmf: the grid's fields go to an HDF5 file");
+  expect_refused("cg atoms.xdmf --format lammps --out atoms.h5", "the .xdmf of --out atoms.h5: atoms.xdmf " + same + " input atoms.xdmf");
 }
 
 TEST_F(EveryCommand, RefusesAnOutThatIsADirectory) {
