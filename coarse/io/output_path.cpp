@@ -22,15 +22,39 @@ fs::path comparable(const std::string& p) {
   return c;
 }
 
-// The files an input names: a pattern's matches (dump.*.txt), as the readers expand it. A
-// pattern that matches nothing, or a bad one, is left to the reader to report.
-std::vector<std::string> files_of(const std::string& input) {
-  if (input.find('*') == std::string::npos) return {input};
-  try {
-    return expand_pattern(input);
-  } catch (const ParseError&) {
-    return {input};
+// A MercuryDPM run is three files of one stem, and the reader opens the others by itself: the
+// .data beside a given .fstat or .restart, the .fstat and .restart beside a given .data.
+std::vector<std::string> mercury_companions(const std::string& input) {
+  fs::path p(input);
+  const bool gz = p.extension() == ".gz";
+  if (gz) p.replace_extension();
+  const std::string ext = p.extension().string();
+  if (ext != ".data" && ext != ".fstat" && ext != ".restart") return {};
+  std::vector<std::string> out;
+  for (const char* other : {".data", ".fstat", ".restart"}) {
+    if (ext == other) continue;
+    for (const bool zipped : {false, true}) {
+      const std::string f = fs::path(p).replace_extension(other).string() + (zipped ? ".gz" : "");
+      std::error_code ec;
+      if (fs::exists(f, ec)) out.push_back(f);
+    }
   }
+  return out;
+}
+
+// The files an input names: a pattern's matches (dump.*.txt), as the readers expand it, and the
+// MercuryDPM files read beside it. A pattern that matches nothing, or a bad one, is left to the
+// reader to report.
+std::vector<std::string> files_of(const std::string& input) {
+  std::vector<std::string> files{input};
+  if (input.find('*') != std::string::npos) {
+    try {
+      files = expand_pattern(input);
+    } catch (const ParseError&) {
+    }
+  }
+  for (const std::string& f : mercury_companions(input)) files.push_back(f);
+  return files;
 }
 
 }  // namespace

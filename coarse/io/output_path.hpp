@@ -19,8 +19,9 @@ struct NamedPath {
 bool same_file(const std::string& a, const std::string& b);
 
 // Throws std::invalid_argument naming both paths when `out` is the same file as one of
-// `inputs` (an input with `*` stands for every file it matches), and naming `out` when it is an
-// existing directory.
+// `inputs` (an input with `*` stands for every file it matches, a MercuryDPM .data, .fstat or
+// .restart also for the others of its stem, which the reader opens), and naming `out` when it is
+// an existing directory.
 void check_output_path(const NamedPath& out, const std::vector<NamedPath>& inputs);
 
 }  // namespace mm::coarse::io

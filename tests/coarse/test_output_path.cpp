@@ -137,8 +137,8 @@ TEST_F(EveryCommand, RefusesAnOutThatIsOneOfItsInputs) {
   expect_refused("plot pressure.png --out ./", same + " observables pressure.png");
 }
 
-// An input pattern stands for the files it matches, and cg's .xdmf is an output too. Both were
-// compared as written: `cg 'dump.*.txt' --out dump.14500.txt` replaced that frame by the fields,
+// An input pattern stands for the files it matches, a MercuryDPM file for its stem's others, and
+// cg's .xdmf is an output too. All were compared as written: `cg 'dump.*.txt' --out dump.14500.txt` replaced that frame by the fields,
 // and `--out f.xdmf` wrote the fields, then the .xdmf over them.
 TEST_F(EveryCommand, RefusesAPatternsFileAndCgsXdmf) {
   for (const char* frame : {"dump.14500.txt", "dump.15000.txt"}) {
@@ -154,6 +154,14 @@ TEST_F(EveryCommand, RefusesAPatternsFileAndCgsXdmf) {
                  same + " input dump.*.txt (its file ./dump.15000.txt)");
   expect_refused("cg atoms.dump --contacts 'dump.*.txt' --out dump.15000.txt", same + " --contacts dump.*.txt");
   expect_refused("cg atoms.dump --out fields.xdmf", "--out fields.xdmf: the grid's fields go to an HDF5 file");
+  // A MercuryDPM input stands for its stem's .data, .fstat and .restart, which the reader opens.
+  for (const char* f : {"smoke.data.gz", "smoke.fstat.gz", "smoke.restart.gz"}) {
+    fs::copy_file(data(std::string("mercurydpm/") + f), dir / f);
+    before[f] = slurp(dir / f);
+  }
+  expect_refused("cg smoke.data.gz --frames 0 --out smoke.fstat.gz", same + " input smoke.data.gz (its file smoke.fstat.gz)");
+  expect_refused("curves smoke.fstat.gz --out smoke.restart.gz --overwrite",
+                 same + " input smoke.fstat.gz (its file smoke.restart.gz)");
   expect_refused("cg atoms.xdmf --format lammps --out atoms.h5", "the .xdmf of --out atoms.h5: atoms.xdmf " + same + " input atoms.xdmf");
 }
 
