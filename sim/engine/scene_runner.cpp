@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "coarse/io/h5md_writer.hpp"
+#include "coarse/io/output_path.hpp"
 #include "sim/engine/checkpoint.hpp"
 #include "sim/engine/initial_packing.hpp"
 #include "sim/engine/observables.hpp"
@@ -226,6 +227,14 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
         throw std::runtime_error(fmt::format("{} is missing: cannot resume the run in {}", f.string(),
                                              dir.string()));
   }
+  // The scene may start from the earlier run's own trajectory: --overwrite would replace the
+  // file the new run reads (every other subcommand refuses an --out that is its input, too).
+  if (options.overwrite && !scene.particles.from.empty())
+    for (const fs::path& f : {csv_path, h5_path, checkpoint_path})
+      if (coarse::io::same_file(scene.particles.from, f.string()))
+        throw std::runtime_error(fmt::format(
+            "{}: the scene's `from` file {} is the earlier run's {}, which --overwrite would replace: "
+            "copy it elsewhere first, or give another --out", scene.path, scene.particles.from, f.string()));
   fs::create_directories(dir);
   if (!options.overwrite && !options.resume)
     for (const fs::path& f : {csv_path, h5_path, checkpoint_path})

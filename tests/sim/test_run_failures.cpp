@@ -216,6 +216,47 @@ TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
   EXPECT_EQ(bytes("checkpoint.mmck"), ck);
 }
 
+// A scene that starts from the earlier run's trajectory, run with --overwrite into that run's
+// folder, replaced the file it had read: the earlier run was gone, its frames with it.
+TEST(RunFailures, AnOverwritingRunDoesNotReplaceItsOwnFromFile) {
+  Scene scene;
+  scene.path = "earlier";
+  scene.particles.count = 200;
+  scene.integration.dt = 0.0037;
+  Phase c;
+  c.kind = PhaseKind::compress;
+  c.to = 0.35;
+  c.duration = 5.0;
+  scene.protocol = {c};
+  scene.output.observables_every = 200;
+  const mm::test::TempDir dir("mm_overwrite_from");
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  run_scene(scene, o);
+  const std::filesystem::path h5 = dir.path() / "trajectory.h5";
+  std::stringstream before;
+  before << std::ifstream(h5, std::ios::binary).rdbuf();
+  Scene next = scene;
+  next.path = "next";
+  next.particles.from = (dir.path() / "." / "trajectory.h5").string();
+  next.protocol.front().kind = PhaseKind::relax;
+  o.overwrite = true;
+  try {
+    run_scene(next, o);
+    FAIL() << "expected the overwrite of the from file to be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is the earlier run's"), std::string::npos) << e.what();
+  }
+  std::stringstream after;
+  after << std::ifstream(h5, std::ios::binary).rdbuf();
+  EXPECT_EQ(after.str(), before.str());
+  // Into another folder it runs.
+  const mm::test::TempDir other("mm_overwrite_from_other");
+  o.out_dir = other.string();
+  EXPECT_NO_THROW(run_scene(next, o));
+}
+
 // A strain rate's steps are known only from the state: the run refuses them before it writes.
 TEST(RunFailures, APhaseOfTooManyStepsFromItsStrainRateIsRefusedBeforeAnythingIsWritten) {
   Scene scene;
