@@ -175,10 +175,9 @@ snapshots_every = 1000
   EXPECT_LT(std::count(message.begin(), message.end(), '\n'), 3) << message.substr(0, 2000);
 }
 
-// --overwrite replaces an earlier run only once the new one can start: a first phase in the
-// wrong direction used to fail after the earlier checkpoint, trajectory and observables were
-// already gone.
-TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
+namespace {
+// A short run of 200 particles whose folder the --overwrite tests run into again.
+Scene earlier_run_scene() {
   Scene scene;
   scene.path = "earlier";
   scene.particles.count = 200;
@@ -189,6 +188,15 @@ TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
   c.duration = 5.0;
   scene.protocol = {c};
   scene.output.observables_every = 200;
+  return scene;
+}
+}  // namespace
+
+// --overwrite replaces an earlier run only once the new one can start: a first phase in the
+// wrong direction used to fail after the earlier checkpoint, trajectory and observables were
+// already gone.
+TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
+  const Scene scene = earlier_run_scene();
   const mm::test::TempDir dir("mm_overwrite_kept");
   RunOptions o;
   o.out_dir = dir.string();
@@ -219,16 +227,7 @@ TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
 // A scene that starts from the earlier run's trajectory, run with --overwrite into that run's
 // folder, replaced the file it had read: the earlier run was gone, its frames with it.
 TEST(RunFailures, AnOverwritingRunDoesNotReplaceItsOwnFromFile) {
-  Scene scene;
-  scene.path = "earlier";
-  scene.particles.count = 200;
-  scene.integration.dt = 0.0037;
-  Phase c;
-  c.kind = PhaseKind::compress;
-  c.to = 0.35;
-  c.duration = 5.0;
-  scene.protocol = {c};
-  scene.output.observables_every = 200;
+  const Scene scene = earlier_run_scene();
   const mm::test::TempDir dir("mm_overwrite_from");
   RunOptions o;
   o.out_dir = dir.string();
