@@ -230,10 +230,7 @@ InitialState replicate(const InitialState& state, std::int64_t n) {
 }
 
 namespace {
-// HDF5 by its 8-byte signature or its name: such a file is never a LAMMPS data file, and the
-// text reader's complaint about a damaged one would mislead.
-bool looks_like_hdf5(const std::string& path) {
-  if (coarse::has_hdf5_signature(path)) return true;
+bool named_like_hdf5(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   return ext == ".h5" || ext == ".hdf5" || ext == ".h5md";
@@ -242,7 +239,17 @@ bool looks_like_hdf5(const std::string& path) {
 
 InitialState read_initial_state(const std::string& path, bool rotation) {
   if (coarse::is_h5md_file(path)) return read_trajectory_state(path, rotation);
-  if (!looks_like_hdf5(path)) return read_lammps_data(path, rotation);
+  // The content decides: a file with the HDF5 signature is never a LAMMPS data file, and the text
+  // reader's complaint about a damaged one would mislead. One named like HDF5 without the
+  // signature is read as a data file when it is one (a misnamed data file), else reported as a
+  // damaged HDF5 file.
+  if (!coarse::has_hdf5_signature(path)) {
+    if (!named_like_hdf5(path)) return read_lammps_data(path, rotation);
+    try {
+      return read_lammps_data(path, rotation);
+    } catch (const std::exception&) {
+    }
+  }
   try {  // the reader names what a readable HDF5 file lacks (no /h5md group, ...)
     const coarse::H5mdReader probe(path);
   } catch (const std::runtime_error& e) {

@@ -138,6 +138,10 @@ TEST(FromFile, ADamagedHdf5FileIsReportedAsSuchNotAsABadDataFile) {
   std::ofstream(named) << "not hdf5 at all\n";
   const std::string e = error_of(named.string());
   EXPECT_TRUE(has(e, named.string() + ": not a readable HDF5 file (truncated or corrupt?)")) << e;
+  // A LAMMPS data file named like HDF5 is read as what it is.
+  const auto misnamed = folder() / "init.h5";
+  std::filesystem::copy_file(data_file("misnamed", 5, atom_lines(5)), misnamed);
+  EXPECT_EQ(error_of(misnamed.string()), "");
 }
 
 TEST(FromFile, AHeaderThatMiscountsTheAtomsIsRefused) {
