@@ -73,7 +73,8 @@ bool fill_common(JammingEstimate& e, const LeastSquaresProblem& problem, const L
     return true;
   }
   if (!fit.ok) {
-    if (fit.params.allFinite()) {  // where the optimiser gave up, to see which way the law fails
+    // Where the optimiser gave up, to see which way the law fails (not when it never ran).
+    if (fit.evaluations > 0 && fit.params.allFinite()) {
       e.message += " (last at";
       for (std::size_t j = 0; j < names.size(); ++j) {
         const double v = fit.params[static_cast<Eigen::Index>(j)];

@@ -64,8 +64,10 @@ LeastSquaresFit least_squares(const LeastSquaresProblem& problem, const Eigen::V
   LeastSquaresFit fit;
   fit.params = start;
   const Eigen::Index n = problem.y.size(), p = start.size();
-  if (n <= p) {
-    fit.message = fmt::format("{} points are too few for {} parameters", n, p);
+  if (n < p + kMinResidualDof) {
+    fit.message = fmt::format("{} points are too few for {} parameters: a sigma from the residuals needs "
+                              "at least {} (more observables rows, or a wider window)",
+                              n, p, p + kMinResidualDof);
     return fit;
   }
   ResidualFunctor functor{problem, p, {}, {}, 0};

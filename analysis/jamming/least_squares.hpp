@@ -33,8 +33,15 @@ struct LeastSquaresFit {
   Eigen::VectorXd sigmas() const { return covariance.diagonal().cwiseSqrt(); }
 };
 
-// Minimises sum_i r_i^2 from `start`. Fails (ok = false, message says why) when n <= p, when the
-// optimiser stops without converging, or when J^T J is singular at the optimum.
+// A fit's sigma comes from its residuals (s^2 = chi2 / (n - p)): with one or two residual degrees
+// of freedom s^2 means nothing, and a law through as many points as it has parameters reported
+// phi_J = 0.5999 +- 0.0000 from 4 points of a sparse observables file. So a fit needs
+// n >= p + kMinResidualDof points.
+inline constexpr int kMinResidualDof = 5;
+
+// Minimises sum_i r_i^2 from `start`. Fails (ok = false, message says why) when n < p +
+// kMinResidualDof, when the optimiser stops without converging, or when J^T J is singular at the
+// optimum.
 LeastSquaresFit least_squares(const LeastSquaresProblem& problem, const Eigen::VectorXd& start);
 
 struct BootstrapResult {

@@ -96,6 +96,23 @@ TEST(LeastSquares, TooFewPointsFailWithAReason) {
   const LeastSquaresFit fit = least_squares(problem, Eigen::Vector3d(0, 0, 0));
   EXPECT_FALSE(fit.ok);
   EXPECT_NE(fit.message.find("too few"), std::string::npos);
+  // A line through n noisy points: its sigma needs kMinResidualDof residual degrees of freedom.
+  for (const int n : {2 + kMinResidualDof - 1, 2 + kMinResidualDof}) {
+    LeastSquaresProblem line;
+    line.y.resize(n);
+    for (int i = 0; i < n; ++i) line.y[i] = 1.0 + 2.0 * i + ((i * 7) % 3 - 1) * 0.01;
+    line.weight = Eigen::VectorXd::Ones(n);
+    line.model = [n](const Eigen::VectorXd& p, Eigen::VectorXd& f, Eigen::MatrixXd* jac) {
+      f.resize(n);
+      if (jac) jac->resize(n, 2);
+      for (int i = 0; i < n; ++i) {
+        f[i] = p[0] + p[1] * i;
+        if (jac) (*jac)(i, 0) = 1.0, (*jac)(i, 1) = i;
+      }
+    };
+    const LeastSquaresFit l = least_squares(line, Eigen::Vector2d(0, 0));
+    EXPECT_EQ(l.ok, n == 2 + kMinResidualDof) << n << " points: " << l.message;
+  }
 }
 
 TEST(PressureOnset, NoiseFloorIsMedianPlusKScaledMad) {

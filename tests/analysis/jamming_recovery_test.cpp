@@ -9,6 +9,7 @@
 #include "analysis/jamming/jam_analysis.hpp"
 #include "analysis/jamming/jamming_fits.hpp"
 #include "analysis/jamming/jamming_laws.hpp"
+#include "analysis/jamming/least_squares.hpp"
 #include "synthetic_jamming.hpp"
 
 namespace mm::analysis {
@@ -182,6 +183,35 @@ TEST(JammingRecovery, ABranchWithoutAQuietFloorGetsNoOnsetButItsFits) {
   for (std::size_t i = 0; i < cooling.p.size(); ++i) cooling.p[i] += 0.03 * std::exp(-cooling.nu[i] / 0.01 + 30);
   const JammingEstimate cooled = estimate_jamming(cooling, "onset", {}, {})[0];
   EXPECT_FALSE(cooled.floor_rises) << cooled.message;
+}
+
+// A sparse observables file (18 rows from 0.30 to 0.72, as the benchmark scene writes) leaves 4
+// points in the default window. The 3-parameter pressure law went through them and reported
+// phi_J = 0.5999 +- 0.0000, a sigma from one residual degree of freedom; the coordination law
+// (beta held) the same. Such fits now fail and say how many points they need.
+TEST(JammingRecovery, AFitWithTooFewResidualsGivesNoSigma) {
+  const testing::SyntheticLaw law = testing::kFrictionless;
+  const JammingCurve sparse = testing::synthetic_curve(law, 0.3, 0.72, 28, {}, 4);
+  FitOptions fit;
+  fit.bootstrap = 0;
+  const auto estimates = estimate_jamming(sparse, "all", {}, fit);
+  ASSERT_EQ(estimates.size(), 4u);
+  ASSERT_TRUE(estimates[0].ok) << estimates[0].message;
+  EXPECT_GT(estimates[1].points, 3);  // more points than the pressure law's parameters ...
+  EXPECT_LT(estimates[1].points, 3 + kMinResidualDof);  // ... but too few residuals
+  for (std::size_t k = 1; k < estimates.size(); ++k) {
+    SCOPED_TRACE(summary_line(estimates[k]));
+    EXPECT_FALSE(estimates[k].ok);
+    if (k < 3) {
+      EXPECT_NE(estimates[k].message.find("too few"), std::string::npos);
+    }
+  }
+  // With 5 more points in the window than parameters, the pressure law fits.
+  const JammingCurve enough = testing::synthetic_curve(law, 0.3, 0.72, 60, {}, 4);
+  const JammingEstimate p = fit_pressure_law(enough, {0.648, 0.72}, 0.648, 0, 1);
+  ASSERT_GE(p.points, 3 + kMinResidualDof);
+  EXPECT_TRUE(p.ok) << p.message;
+  EXPECT_LT(std::abs(p.phi_j - law.phi_j), 3 * p.sigma + 1e-4);
 }
 
 TEST(JammingRecovery, CoordinationFitDropsAWindowPointBelowJamming) {
