@@ -11,6 +11,8 @@ can be stopped and started again; a run stopped midway continues from its checkp
   python3 analysis/scripts/paper_sweep.py --rate 20 --count 1000 --kc 0,20 --out out/sweep
   python3 analysis/scripts/paper_sweep.py --rate 30 --scene data/scenes/sweep/paper_mu0.5_kc20.0.toml \
       --out runs/rate
+  python3 analysis/scripts/paper_sweep.py --rate 10 --mu 0.5 --kc 0,20 --seeds 2017,2018,2019 \
+      --out runs/seeds          # one run per seed: the sample-to-sample scatter of phi_J
 """
 import argparse
 import pathlib
@@ -22,9 +24,9 @@ import time
 root = pathlib.Path(__file__).resolve().parents[2]
 
 
-def scaled_scene(text: str, rate: float, count=None) -> str:
+def scaled_scene(text: str, rate: float, count=None, seed=None) -> str:
     """The scene with durations / rate, output intervals / rate (rounded, at least 1), and
-    optionally another particle count."""
+    optionally another particle count and another seed of the random packing."""
     def scale_duration(m):
         return f"{m.group(1)}{float(m.group(2)) / rate!r}"
 
@@ -37,6 +39,10 @@ def scaled_scene(text: str, rate: float, count=None) -> str:
         text, n = re.subn(r"^count\s*=\s*[0-9]+", f"count = {count}", text, flags=re.M)
         if n != 1:
             raise SystemExit("the scene has no single `count = N` line to change")
+    if seed is not None:
+        text, n = re.subn(r"^seed\s*=\s*[0-9]+", f"seed = {seed}", text, flags=re.M)
+        if n != 1:
+            raise SystemExit("the scene has no single `seed = N` line to change")
     return f"# written by analysis/scripts/paper_sweep.py at {rate}x the paper's strain rate\n" + text
 
 
@@ -48,8 +54,14 @@ def main() -> int:
     ap.add_argument("--count", type=int, help="particle count (default: the scene's)")
     ap.add_argument("--kc", help="only these kc/k, comma-separated (default: all)")
     ap.add_argument("--mu", help="only these mu, comma-separated (default: all)")
+    ap.add_argument("--seeds", help="one run per seed of the random packing, comma-separated "
+                    "(default: the scene's seed, one run)")
     ap.add_argument("--binary", default=str(root / "build" / "micromacro"))
     args = ap.parse_args()
+    try:
+        seeds = [int(x) for x in args.seeds.split(",")] if args.seeds else [None]
+    except ValueError:
+        raise SystemExit(f"--seeds {args.seeds}: expected integers separated by commas")
 
     scenes = [pathlib.Path(s) for s in args.scene] if args.scene else sorted(
         (root / "data" / "scenes" / "sweep").glob("paper_mu*.toml"))
@@ -67,15 +79,17 @@ def main() -> int:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rate_tag = f"r{args.rate:g}"
-    for scene in scenes:
+    for scene, seed in ((sc, sd) for sc in scenes for sd in seeds):
         name = f"{scene.stem}_n{args.count}_{rate_tag}" if args.count else f"{scene.stem}_{rate_tag}"
+        if seed is not None:
+            name += f"_s{seed}"
         run_dir = out / name
         fit = run_dir / "fit.json"
         if fit.exists():
             print(f"{name}: done already", flush=True)
             continue
         scene_file = out / f"{name}.toml"
-        scene_file.write_text(scaled_scene(scene.read_text(), args.rate, args.count))
+        scene_file.write_text(scaled_scene(scene.read_text(), args.rate, args.count, seed))
         start = time.time()
         # An interrupted run continues from its checkpoint (the rewritten scene has the same bytes).
         resume = (run_dir / "checkpoint.mmck").exists()
