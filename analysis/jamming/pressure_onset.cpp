@@ -29,7 +29,7 @@ std::size_t floor_points(std::size_t n, double fraction) {
       5, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(n)))));
 }
 
-// Why the lowest points are no noise floor, or "" when they are. A branch that starts at or just
+// Why the lowest points are not a noise floor, or "" when they are. A branch that starts at or just
 // below jamming has only the pressure's rise there, and a floor set on it put the onset anywhere
 // in the rise (0.69 +- 0.08 on a branch from 0.64 with phi_J = 0.648). A floor is quiet: P* does
 // not climb through it by more than 1 % of the branch's range (real unjammed floors: <= 0.2 %;
