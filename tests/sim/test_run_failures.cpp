@@ -190,6 +190,12 @@ Scene earlier_run_scene() {
   scene.output.observables_every = 200;
   return scene;
 }
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::stringstream s;
+  s << std::ifstream(path, std::ios::binary).rdbuf();
+  return s.str();
+}
 }  // namespace
 
 // --overwrite replaces an earlier run only once the new one can start: a first phase in the
@@ -202,11 +208,7 @@ TEST(RunFailures, AnOverwritingRunThatCannotStartLeavesTheEarlierRun) {
   o.out_dir = dir.string();
   o.progress = false;
   run_scene(scene, o);
-  const auto bytes = [&](const char* name) {
-    std::stringstream s;
-    s << std::ifstream(dir.path() / name, std::ios::binary).rdbuf();
-    return s.str();
-  };
+  const auto bytes = [&](const char* name) { return file_bytes(dir.path() / name); };
   const std::string csv = bytes("observables.csv"), h5 = bytes("trajectory.h5"), ck = bytes("checkpoint.mmck");
   ASSERT_FALSE(csv.empty());
   ASSERT_FALSE(ck.empty());
@@ -234,8 +236,7 @@ TEST(RunFailures, AnOverwritingRunDoesNotReplaceItsOwnFromFile) {
   o.progress = false;
   run_scene(scene, o);
   const std::filesystem::path h5 = dir.path() / "trajectory.h5";
-  std::stringstream before;
-  before << std::ifstream(h5, std::ios::binary).rdbuf();
+  const std::string before = file_bytes(h5);
   Scene next = scene;
   next.path = "next";
   next.particles.from = (dir.path() / "." / "trajectory.h5").string();
@@ -247,9 +248,7 @@ TEST(RunFailures, AnOverwritingRunDoesNotReplaceItsOwnFromFile) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("is the earlier run's"), std::string::npos) << e.what();
   }
-  std::stringstream after;
-  after << std::ifstream(h5, std::ios::binary).rdbuf();
-  EXPECT_EQ(after.str(), before.str());
+  EXPECT_EQ(file_bytes(h5), before);
   // Into another folder it runs.
   const mm::test::TempDir other("mm_overwrite_from_other");
   o.out_dir = other.string();
