@@ -244,10 +244,10 @@ InitialState read_initial_state(const std::string& path, bool rotation) {
   // signature is read as a data file when it is one (a misnamed data file), else reported as a
   // damaged HDF5 file.
   if (!coarse::has_hdf5_signature(path)) {
-    if (!named_like_hdf5(path)) return read_lammps_data(path, rotation);
     try {
       return read_lammps_data(path, rotation);
     } catch (const std::exception&) {
+      if (!named_like_hdf5(path)) throw;
     }
   }
   try {  // the reader names what a readable HDF5 file lacks (no /h5md group, ...)
